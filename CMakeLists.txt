@@ -1,0 +1,57 @@
+cmake_minimum_required(VERSION 3.25)
+project(uwbkit VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Ultra-wideband positioning toolkit and engine")
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(UWB_TOP_LEVEL OFF)
+if(CMAKE_SOURCE_DIR STREQUAL PROJECT_SOURCE_DIR)
+  set(UWB_TOP_LEVEL ON)
+endif()
+
+option(UWB_WERROR "Treat warnings as errors" OFF)
+option(UWB_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(UWB_BUILD_TESTS "Build the unit tests" ${UWB_TOP_LEVEL})
+option(UWB_BUILD_APPS "Build the uwbkit command line" ON)
+option(UWB_BUILD_BENCH "Build the Google Benchmark targets" ${UWB_TOP_LEVEL})
+option(UWB_BUILD_FUZZ "Build libFuzzer targets (needs clang)" OFF)
+
+include(GNUInstallDirs)
+list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
+include(UwbTargets)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+
+add_subdirectory(src)
+if(UWB_BUILD_APPS)
+  add_subdirectory(apps)
+endif()
+if(UWB_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(UWB_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+if(UWB_BUILD_FUZZ)
+  add_subdirectory(fuzz)
+endif()
+
+# ---- install and package config: find_package(uwbkit) from an install tree ----
+include(CMakePackageConfigHelpers)
+install(DIRECTORY include/uwb DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT uwbkitTargets NAMESPACE uwb:: FILE uwbkitTargets.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/uwbkit)
+configure_package_config_file(cmake/uwbkitConfig.cmake.in
+  ${PROJECT_BINARY_DIR}/uwbkitConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/uwbkit)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/uwbkitConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/uwbkitConfig.cmake ${PROJECT_BINARY_DIR}/uwbkitConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/uwbkit)

@@ -1,0 +1,8 @@
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+file(GLOB UWBKIT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_executable(uwbkit ${UWBKIT_SOURCES})
+target_link_libraries(uwbkit PRIVATE uwb::solve uwb::io CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_compile_definitions(uwbkit PRIVATE UWBKIT_VERSION="${PROJECT_VERSION}")
+uwb_target_defaults(uwbkit)
+install(TARGETS uwbkit RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,0 +1,51 @@
+/// @file status.hpp
+/// Outcome of a numerical computation (STYLE.md habit 5, third channel). Results carry one of
+/// these instead of NaN, a print or an exception.
+#pragma once
+
+#include <string_view>
+
+namespace uwb {
+
+enum class SolveStatus {
+  kOk,                  ///< converged; estimate and covariance are meaningful
+  kMaxIterations,       ///< stopped at the iteration limit; estimate is the last iterate
+  kDegenerateGeometry,  ///< anchors collinear/coplanar/duplicated for the asked dimension,
+                        ///< or the normal matrix is singular at the solution
+  kTooFewMeasurements,  ///< fewer independent measurements than unknowns
+  kDiverged,            ///< the iteration left the region where the model is valid
+  kInvalidInput,        ///< non-finite or out-of-domain input (negative sigma, NaN range)
+};
+
+/// Stable lower-case names used in `position` records (`status` field) and tools.
+constexpr std::string_view to_string(SolveStatus s) noexcept {
+  switch (s) {
+    case SolveStatus::kOk: return "ok";
+    case SolveStatus::kMaxIterations: return "max-iterations";
+    case SolveStatus::kDegenerateGeometry: return "degenerate-geometry";
+    case SolveStatus::kTooFewMeasurements: return "too-few-measurements";
+    case SolveStatus::kDiverged: return "diverged";
+    case SolveStatus::kInvalidInput: return "invalid-input";
+  }
+  return "unknown";
+}
+
+/// Parses a name produced by to_string; returns false when `name` is not one of them.
+constexpr bool parse_status(std::string_view name, SolveStatus& out) noexcept {
+  for (SolveStatus s : {SolveStatus::kOk, SolveStatus::kMaxIterations,
+                        SolveStatus::kDegenerateGeometry, SolveStatus::kTooFewMeasurements,
+                        SolveStatus::kDiverged, SolveStatus::kInvalidInput}) {
+    if (to_string(s) == name) {
+      out = s;
+      return true;
+    }
+  }
+  return false;
+}
+
+/// True for statuses whose estimate may be used (possibly with care).
+constexpr bool usable(SolveStatus s) noexcept {
+  return s == SolveStatus::kOk || s == SolveStatus::kMaxIterations;
+}
+
+}  // namespace uwb

@@ -1,0 +1,5 @@
+# One library per module; each uses only the ones listed before it (DESIGN.md "floors").
+add_subdirectory(core)
+add_subdirectory(model)
+add_subdirectory(solve)
+add_subdirectory(io)

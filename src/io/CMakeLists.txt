@@ -1,0 +1,3 @@
+find_package(nlohmann_json 3 REQUIRED)
+file(GLOB UWB_IO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+uwb_module(NAME io SOURCES ${UWB_IO_SOURCES} DEPS uwb::core PRIVATE_DEPS nlohmann_json::nlohmann_json)

@@ -1,0 +1,2 @@
+// placeholder replaced by the io module
+namespace uwb::io {}
