@@ -1,0 +1,35 @@
+/// @file jsonl.hpp
+/// JSON-lines codec for the shared records (DESIGN.md): one object per line, always `type` and
+/// `t`. Unknown fields are errors, except on `rx` records, where extra numeric fields are the
+/// protocol's payload. Blank lines and lines starting with `#` are ignored.
+#pragma once
+
+#include <filesystem>
+#include <iosfwd>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "uwb/core/records.hpp"
+#include "uwb/io/error.hpp"
+
+namespace uwb::io {
+
+/// Parses one line; throws InputError naming `file`, `line_no` and the field.
+Record parse_jsonl_line(std::string_view text, std::string_view file, std::size_t line_no);
+
+/// Parses a whole stream. An input with no record at all is an InputError (line 0).
+std::vector<Record> read_jsonl(std::istream& in, std::string_view file,
+                               const ReadOptions& opts = {}, ReadReport* report = nullptr);
+
+/// Opens and reads `path` (a missing or unreadable file is an InputError).
+std::vector<Record> read_jsonl(const std::filesystem::path& path, const ReadOptions& opts = {},
+                               ReadReport* report = nullptr);
+
+/// One record as a JSON object on one line (no trailing newline). Doubles round-trip exactly.
+std::string to_jsonl(const Record& r);
+
+/// Writes `to_jsonl(r)` and a newline.
+void write_jsonl(std::ostream& out, const Record& r);
+
+}  // namespace uwb::io
