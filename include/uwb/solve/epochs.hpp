@@ -73,11 +73,8 @@ std::vector<Epoch> group_epochs(std::span<const Rec> records, const EpochOptions
         e.indices = std::move(kept);
       }
       double sum = 0;
-      for (std::size_t q : e.indices) {
-        sum += records[q].t;
-        e.t_last = std::max(e.t_last, records[q].t);
-      }
-      if (e.indices.size() == 1 || e.t_last < records[e.indices.front()].t) e.t_last = records[e.indices.back()].t;
+      for (std::size_t q : e.indices) sum += records[q].t;
+      e.t_last = records[e.indices.back()].t;  // indices are in time order
       e.t = sum / static_cast<double>(e.indices.size());
       opened.emplace_back(t_open, std::move(e));
     }
