@@ -9,3 +9,8 @@ endforeach()
 if(TARGET uwbkit)
   add_subdirectory(apps)
 endif()
+# find_package(uwbkit) from an install tree, built by a separate consumer project.
+add_test(NAME install_consumer
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/consumer_test.sh ${CMAKE_BINARY_DIR}
+                 ${CMAKE_BINARY_DIR}/install-test)
+set_tests_properties(install_consumer PROPERTIES LABELS install RUN_SERIAL TRUE)

@@ -1,0 +1,62 @@
+# uwbkit: the two commands.
+#   make demo   installs what is missing (Debian packages, as root), builds, runs the main job
+#   make test   installs, builds with warnings as errors, runs every test (incl. ASan/UBSan on
+#               core and io, and a consumer project built against the install tree)
+# Other targets: make build, make bench, make fuzz, make install PREFIX=..., make clean.
+
+BUILD      ?= build
+BUILD_SAN  ?= build-asan
+BUILD_FUZZ ?= build-fuzz
+PREFIX     ?= $(CURDIR)/$(BUILD)/install
+JOBS       ?= $(shell nproc)
+CMAKE_ARGS ?=
+
+# Debian packages the build, tests, benchmarks and plots need.
+DEB_PACKAGES = cmake make g++ clang libclang-rt-14-dev pkg-config \
+  libeigen3-dev libcli11-dev nlohmann-json3-dev libgtest-dev libgmock-dev libbenchmark-dev \
+  gnuplot-nox python3 python3-numpy python3-scipy
+
+.PHONY: all deps build test demo bench fuzz install clean
+
+all: build
+
+deps:
+	@missing=$$(for p in $(DEB_PACKAGES); do dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q 'install ok installed' || echo $$p; done); \
+	if [ -n "$$missing" ]; then \
+	  echo "installing Debian packages:" $$missing; \
+	  if [ "$$(id -u)" != 0 ]; then echo "make: need root to apt-get install:" $$missing >&2; exit 1; fi; \
+	  export DEBIAN_FRONTEND=noninteractive; \
+	  apt-get update -qq && apt-get install -y -qq --no-install-recommends $$missing; \
+	fi
+
+build: deps
+	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release -DUWB_WERROR=ON $(CMAKE_ARGS)
+	cmake --build $(BUILD) -j $(JOBS)
+
+# The sanitizer run comes first so that the main suite's ctest summary closes the output.
+test: build
+	cmake -S . -B $(BUILD_SAN) -DCMAKE_BUILD_TYPE=Debug -DUWB_SANITIZE=ON -DUWB_WERROR=ON \
+	  -DUWB_BUILD_BENCH=OFF -DUWB_BUILD_APPS=OFF
+	cmake --build $(BUILD_SAN) -j $(JOBS) --target uwb_core_tests uwb_io_tests
+	cd $(BUILD_SAN) && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
+	  ctest --output-on-failure -j $(JOBS) -L 'core|io' --timeout 600
+	cd $(BUILD) && ctest --output-on-failure -j $(JOBS) --timeout 600
+
+demo: build
+	./$(BUILD)/apps/uwbkit/uwbkit demo
+
+bench: build
+	cmake --build $(BUILD) -j $(JOBS) --target uwb_bench
+	./$(BUILD)/bench/uwb_bench
+	python3 bench/compare_scipy.py --uwbkit ./$(BUILD)/apps/uwbkit/uwbkit
+
+fuzz: deps
+	CC=clang CXX=clang++ cmake -S . -B $(BUILD_FUZZ) -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+	  -DUWB_BUILD_FUZZ=ON -DUWB_BUILD_TESTS=OFF -DUWB_BUILD_BENCH=OFF -DUWB_BUILD_APPS=OFF
+	cmake --build $(BUILD_FUZZ) -j $(JOBS)
+
+install: build
+	cmake --install $(BUILD) --prefix $(PREFIX)
+
+clean:
+	rm -rf $(BUILD) $(BUILD_SAN) $(BUILD_FUZZ)

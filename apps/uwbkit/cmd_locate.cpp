@@ -1,0 +1,80 @@
+// `uwbkit locate`: positions from `range` or `tdoa` records and a site file.
+//
+// Records are grouped into epochs per tag (solve/epochs.hpp: a window of --window seconds that
+// opens at the first unassigned record), each epoch is solved with the chosen solver, and one
+// `position` record per epoch is written with its covariance, status, measurement count and
+// PDoP. Per-measurement sigma: the record's sigma_m, else the anchor's sigma_m in the site file,
+// else --sigma. A site anchor's bias_m is subtracted from its ranges. For tdoa epochs the noise
+// model is per-anchor time-of-arrival noise (site sigma_m or --sigma) with the correlation of
+// shared anchors; when every difference of an epoch carries its own sigma_m, those are used as
+// independent variances instead (as a DTDoA tag reports them, thesis eq. (2.47)).
+#include <iostream>
+#include <sstream>
+
+#include "command.hpp"
+#include "common.hpp"
+#include "locate.hpp"
+#include "uwb/io/site.hpp"
+
+namespace uwbkit {
+namespace {
+
+struct LocateArgs {
+  std::string site, in, out;
+  LocateConfig cfg;
+  bool lenient = false;
+};
+
+int run_locate(const LocateArgs& a) {
+  const uwb::Site site = uwb::io::read_site(a.site);
+  uwb::io::ReadReport report;
+  std::vector<uwb::Record> records = read_records(a.in, a.lenient, report);
+  uwb::io::check_anchors(records, site, a.in, {.lenient = a.lenient}, &report);
+  Progress progress("locate", records.size());
+  const LocateOutput res = locate(site, records, a.cfg, &progress);
+  if (res.fixes.empty())
+    throw uwb::io::InputError(a.in, 0, "type", "no range or tdoa records to locate from");
+
+  RecordSink sink(a.out, "position");
+  for (const auto& f : res.fixes) sink.write(f);
+  sink.close();
+
+  std::ostringstream msg;
+  msg << "locate: " << report.summary() << "\n";
+  msg << "locate: " << res.fixes.size() << " fixes (" << res.range_epochs << " range epochs, "
+      << res.diff_epochs << " tdoa epochs), solver " << a.cfg.solver << ", dim " << res.dim;
+  if (a.cfg.height) msg << " at z = " << *a.cfg.height << " m";
+  msg << ":";
+  for (const auto& [s, n] : res.by_status) msg << " " << n << " " << s;
+  msg << "\n";
+  for (const auto& [type, n] : res.ignored)
+    msg << "locate: ignored " << n << " " << type << " records (not range/tdoa)\n";
+  if (a.out != "-") msg << "locate: wrote " << a.out << "\n";
+  std::cerr << msg.str();
+  return kExitOk;
+}
+
+const Command kLocate{
+    "locate", "Positions from range or tdoa records: one position record per tag epoch",
+    [](CLI::App& sub, int& exit_code) {
+      auto a = std::make_shared<LocateArgs>();
+      auto& c = a->cfg;
+      sub.add_option("--site", a->site, "Site file (JSON) naming the anchors")->required()->check(CLI::ExistingFile);
+      sub.add_option("--in", a->in, "Records (.jsonl or .csv) holding range and/or tdoa records")
+          ->required()->check(CLI::ExistingFile);
+      sub.add_option("-o,--out", a->out, "Output positions: .csv, .jsonl, or - for JSON lines on stdout")->required();
+      sub.add_option("--solver", c.solver, "lls | wls | gn | lm | robust")
+          ->check(CLI::IsMember({"lls", "wls", "gn", "lm", "robust"}))->capture_default_str();
+      sub.add_option("--dim", c.dim, "2 or 3 (2: planar, anchor z ignored, unless --height)")
+          ->check(CLI::IsMember({2, 3}))->capture_default_str();
+      sub.add_option("--height", c.height, "Known tag height [m]: solve x, y with z fixed (implies --dim 2)");
+      sub.add_option("--window", c.window_s, "Epoch window [s] per tag")->check(CLI::PositiveNumber)->capture_default_str();
+      sub.add_option("--sigma", c.sigma_m, "Default range / time-of-arrival sigma [m]")
+          ->check(CLI::PositiveNumber)->capture_default_str();
+      sub.add_flag("--latest-per-anchor", c.latest, "Keep only the latest measurement per anchor in an epoch");
+      sub.add_flag("--lenient", a->lenient, "Skip bad input lines (counted and reported) instead of stopping");
+      sub.callback([a, &exit_code] { exit_code = run_locate(*a); });
+    }};
+
+}  // namespace
+}  // namespace uwbkit

@@ -1,0 +1,76 @@
+// Shared helpers of the uwbkit subcommands (see common.hpp).
+#include "common.hpp"
+
+#include <filesystem>
+#include <iostream>
+#include <unistd.h>
+
+#include "uwb/io/jsonl.hpp"
+
+namespace uwbkit {
+
+namespace {
+bool ends_with(const std::string& s, std::string_view suffix) {
+  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+}  // namespace
+
+std::vector<uwb::Record> read_records(const std::string& path, bool lenient,
+                                      uwb::io::ReadReport& report) {
+  uwb::io::ReadOptions opts{.lenient = lenient};
+  if (ends_with(path, ".csv")) return uwb::io::read_csv(std::filesystem::path(path), {}, opts, &report);
+  if (ends_with(path, ".jsonl") || ends_with(path, ".json") || ends_with(path, ".ndjson"))
+    return uwb::io::read_jsonl(std::filesystem::path(path), opts, &report);
+  throw uwb::io::InputError(path, 0, "", "unknown extension: expected .jsonl or .csv");
+}
+
+RecordSink::RecordSink(const std::string& path, std::string_view csv_type) : path_(path) {
+  if (path == "-") {
+    out_ = &std::cout;
+    return;
+  }
+  file_.open(path);
+  if (!file_) throw uwb::io::InputError(path, 0, "", "cannot open for writing");
+  out_ = &file_;
+  if (ends_with(path, ".csv"))
+    csv_ = std::make_unique<uwb::io::CsvWriter>(file_, csv_type);
+  else if (!ends_with(path, ".jsonl"))
+    throw uwb::io::InputError(path, 0, "", "unknown extension: expected .jsonl or .csv");
+}
+
+void RecordSink::write(const uwb::Record& r) {
+  if (csv_)
+    csv_->write(r);
+  else
+    uwb::io::write_jsonl(*out_, r);
+}
+
+void RecordSink::close() {
+  out_->flush();
+  if (file_.is_open()) {
+    file_.close();
+    if (file_.fail()) throw std::runtime_error(path_ + ": write failed");
+  }
+}
+
+Progress::Progress(std::string label, std::size_t total)
+    : label_(std::move(label)), total_(total), start_(std::chrono::steady_clock::now()), last_(start_) {}
+
+void Progress::update(std::size_t done) {
+  const auto now = std::chrono::steady_clock::now();
+  if (now - last_ < std::chrono::milliseconds(200)) return;
+  const bool tty = isatty(STDERR_FILENO) != 0;
+  if (!tty && now - start_ < std::chrono::seconds(2)) return;
+  last_ = now;
+  shown_ = true;
+  const double pct = total_ ? 100.0 * static_cast<double>(done) / static_cast<double>(total_) : 100.0;
+  std::fprintf(stderr, tty ? "\r%s: %3.0f %% (%zu/%zu)" : "%s: %3.0f %% (%zu/%zu)\n", label_.c_str(),
+               pct, done, total_);
+  std::fflush(stderr);
+}
+
+void Progress::finish() {
+  if (shown_ && isatty(STDERR_FILENO)) std::fprintf(stderr, "\r\033[K");
+}
+
+}  // namespace uwbkit
