@@ -1,0 +1,72 @@
+#!/usr/bin/env bash
+# uwbkit locate on the shipped example: every solver runs, writes one position per epoch with a
+# status, the robust solver beats Gauss-Newton during A3's NLoS bias, and bad input gives exit 2
+# with one line naming the file, line and field.
+set -euo pipefail
+uwbkit=$1; src=$2; work=$3
+rm -rf "$work"; mkdir -p "$work"
+ex=$src/data/examples
+fail() { echo "FAIL: $*" >&2; exit 1; }
+
+"$uwbkit" --version | grep -q '^uwbkit ' || fail "--version"
+"$uwbkit" locate --help | grep -q -- '--solver' || fail "locate --help"
+
+for s in lls wls gn lm robust; do
+  "$uwbkit" locate --site "$ex/site.json" --in "$ex/ranges.jsonl" --solver $s -o "$work/$s.csv" 2> "$work/$s.log"
+  n=$(($(wc -l < "$work/$s.csv") - 1))
+  [ "$n" -eq 100 ] || fail "$s: expected 100 fixes, got $n"
+  grep -q 'ignored 100 truth records' "$work/$s.log" || fail "$s: truth records not reported as ignored"
+done
+"$uwbkit" locate --site "$ex/site.json" --in "$ex/tdoa.jsonl" --solver gn -o "$work/tdoa.jsonl" 2> /dev/null
+[ "$(grep -c '"type":"position"' "$work/tdoa.jsonl")" -eq 100 ] || fail "tdoa: expected 100 position records"
+"$uwbkit" locate --site "$ex/site.json" --in "$ex/ranges.jsonl" --height 1.2 -o "$work/h.csv" 2> /dev/null
+
+# Error against truth inside the NLoS interval: robust must beat Gauss-Newton there.
+python3 - "$ex/ranges.jsonl" "$work/gn.csv" "$work/robust.csv" "$work/h.csv" <<'PY'
+import csv, json, math, sys
+truth = {}
+for line in open(sys.argv[1]):
+    r = json.loads(line)
+    if r["type"] == "truth":
+        truth[round(r["t"], 3)] = (r["x"], r["y"], r["z"])
+def errs(path, lo=-1, hi=1e9):
+    out = []
+    for row in csv.DictReader(open(path)):
+        t = float(row["t"])
+        if lo <= t < hi and row["status"] == "ok":
+            g = truth[round(t, 3)]
+            out.append(math.dist(g, (float(row["x"]), float(row["y"]), float(row["z"]))))
+    return out
+gn, rb = errs(sys.argv[2], 8.0, 11.0), errs(sys.argv[3], 8.0, 11.0)
+print(f"NLoS interval: gn mean {sum(gn)/len(gn):.3f} m, robust mean {sum(rb)/len(rb):.3f} m")
+assert sum(rb) / len(rb) < 0.5 * sum(gn) / len(gn), "robust does not beat gn under NLoS"
+allr = errs(sys.argv[3])
+rmse = math.sqrt(sum(e * e for e in allr) / len(allr))
+print(f"robust 3-D RMSE over the walk {rmse:.3f} m")
+assert rmse < 0.3, rmse
+h = errs(sys.argv[4], 0, 8.0)
+assert all(e < 0.5 for e in h), "known-height fixes off"
+PY
+
+# Bad input: one line, exit 2, naming file, line and field.
+printf '{"type":"range","t":0,"tag":"T","anchor":"A0","range_m":1}\n{"type":"range","t":0.1,"tag":"T","anchor":"A0","range_m":-2}\n' > "$work/bad.jsonl"
+set +e
+"$uwbkit" locate --site "$ex/site.json" --in "$work/bad.jsonl" -o "$work/x.csv" 2> "$work/err.txt"; rc=$?
+set -e
+[ $rc -eq 2 ] || fail "bad range: exit $rc, expected 2"
+[ "$(wc -l < "$work/err.txt")" -eq 1 ] || fail "bad range: expected one line: $(cat "$work/err.txt")"
+grep -q 'bad.jsonl:2: range_m' "$work/err.txt" || fail "bad range message: $(cat "$work/err.txt")"
+printf '{"type":"range","t":0,"tag":"T","anchor":"A9","range_m":1}\n' > "$work/unk.jsonl"
+set +e
+"$uwbkit" locate --site "$ex/site.json" --in "$work/unk.jsonl" -o "$work/x.csv" 2> "$work/err2.txt"; rc=$?
+set -e
+[ $rc -eq 2 ] || fail "unknown anchor: exit $rc"
+grep -q 'A9' "$work/err2.txt" || fail "unknown anchor message: $(cat "$work/err2.txt")"
+# Lenient: skipped and counted, not silent.
+"$uwbkit" locate --site "$ex/site.json" --in "$work/bad.jsonl" --lenient -o "$work/y.csv" 2> "$work/len.txt"
+grep -q '1 skipped' "$work/len.txt" || fail "lenient summary: $(cat "$work/len.txt")"
+set +e
+"$uwbkit" locate --site "$ex/site.json" --in "$ex/ranges.jsonl" --solver magic -o "$work/x.csv" 2> /dev/null; rc=$?
+set -e
+[ $rc -eq 2 ] || fail "unknown solver: exit $rc"
+echo "locate CLI: all checks passed"
