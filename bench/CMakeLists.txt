@@ -1,1 +1,9 @@
-# benchmarks: see bench/README.md
+# Benchmarks (not tests): Google Benchmark kernels and a batch solver for side-by-side runs.
+find_package(benchmark REQUIRED)
+add_executable(uwb_bench solve_bench.cpp)
+target_link_libraries(uwb_bench PRIVATE uwb::solve benchmark::benchmark benchmark::benchmark_main)
+uwb_target_defaults(uwb_bench)
+
+add_executable(uwb_batch_solve batch_solve.cpp)
+target_link_libraries(uwb_batch_solve PRIVATE uwb::solve)
+uwb_target_defaults(uwb_batch_solve)
