@@ -48,7 +48,8 @@ demo: build
 bench: build
 	cmake --build $(BUILD) -j $(JOBS) --target uwb_bench
 	./$(BUILD)/bench/uwb_bench
-	python3 bench/compare_scipy.py --uwbkit ./$(BUILD)/apps/uwbkit/uwbkit
+	cmake --build $(BUILD) -j $(JOBS) --target uwb_batch_solve
+	/usr/bin/python3 bench/compare_scipy.py --batch ./$(BUILD)/bench/uwb_batch_solve
 
 fuzz: deps
 	CC=clang CXX=clang++ cmake -S . -B $(BUILD_FUZZ) -DCMAKE_BUILD_TYPE=RelWithDebInfo \
