@@ -1,0 +1,71 @@
+/// @file track_error.hpp
+/// Error of an estimated track against a ground-truth track: the truth is interpolated linearly
+/// in time at each estimate's time, and the 2-D (x, y) and 3-D errors are summarised as RMSE,
+/// mean, percentiles and maximum. No I/O.
+///
+/// Interpolation rule (the one of the Hanyang authors' `localization_error_analysis.py`, which
+/// is also the natural one): for an estimate at t, `before` is the last truth sample with
+/// t_i <= t and `after` the first with t_i > t; the truth is the linear blend of the two. With
+/// TruthEdge::kClamp an estimate before the first or after the last truth sample takes that
+/// end sample (the script's behaviour); with kDrop it is not scored. The truth must be sorted
+/// by time (checked).
+#pragma once
+
+#include <cstddef>
+#include <limits>
+#include <span>
+#include <vector>
+
+#include "uwb/core/records.hpp"
+#include "uwb/core/types.hpp"
+
+namespace uwb::solve {
+
+/// What to do with estimates outside the truth's time span.
+enum class TruthEdge { kClamp, kDrop };
+
+struct TrackErrorOptions {
+  TruthEdge edge = TruthEdge::kClamp;
+  /// Added to the interpolated truth z before the 3-D error (e.g. a tag antenna above the
+  /// GNSS reference point). 0 by default; it never affects the 2-D error.
+  double truth_z_offset_m = 0;
+  /// Largest gap between the two truth samples that bracket an estimate; an estimate inside a
+  /// longer gap is not scored. Infinity (default) scores everything.
+  double max_truth_gap_s = std::numeric_limits<double>::infinity();
+};
+
+/// Summary of one error series (metres). All zero when `n == 0`.
+struct ErrorStats {
+  std::size_t n = 0;
+  double rmse = 0, mean = 0, median = 0, p90 = 0, p95 = 0, max = 0;
+};
+
+struct TrackError {
+  std::vector<double> t;          ///< times of the scored estimates [s]
+  std::vector<std::size_t> index; ///< their indices in the estimate span
+  std::vector<Vec3> truth;        ///< interpolated truth at each scored estimate (z offset added)
+  std::vector<double> err_2d_m;   ///< horizontal error per scored estimate
+  std::vector<double> err_3d_m;   ///< 3-D error per scored estimate
+  ErrorStats stats_2d, stats_3d;
+  std::size_t n_dropped = 0;      ///< estimates not scored (edge rule or truth gap)
+};
+
+/// Linear interpolation of the truth at t (the rule above). Returns false when t is outside
+/// the truth span and `edge` is kDrop, or the bracketing gap exceeds `max_gap_s`, or truth is
+/// empty.
+bool interpolate_truth(std::span<const TruthRecord> truth, double t, Vec3& p_out,
+                       TruthEdge edge = TruthEdge::kClamp,
+                       double max_gap_s = std::numeric_limits<double>::infinity());
+
+/// Scores `estimates` (any order) against `truth` (sorted by t).
+TrackError track_error(std::span<const TruthRecord> truth, std::span<const PositionRecord> estimates,
+                       const TrackErrorOptions& opts = {});
+
+/// Percentile q in [0, 100] of `values` with linear interpolation between order statistics
+/// (the numpy default, "linear"). 0 for an empty input.
+double percentile(std::vector<double> values, double q);
+
+/// Summary statistics of a series of non-negative errors.
+ErrorStats error_stats(const std::vector<double>& err_m);
+
+}  // namespace uwb::solve

@@ -1,0 +1,84 @@
+// Track error against interpolated truth (track_error.hpp).
+#include "uwb/solve/track_error.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "uwb/core/check.hpp"
+
+namespace uwb::solve {
+
+bool interpolate_truth(std::span<const TruthRecord> truth, double t, Vec3& p_out, TruthEdge edge,
+                       double max_gap_s) {
+  if (truth.empty()) return false;
+  // after = first sample with t_i > t; before = the one preceding it (t_i <= t).
+  const auto after = std::upper_bound(truth.begin(), truth.end(), t,
+                                      [](double v, const TruthRecord& r) { return v < r.t; });
+  const auto as_vec = [](const TruthRecord& r) { return Vec3(r.x, r.y, r.z); };
+  if (after == truth.begin() || after == truth.end()) {
+    if (edge == TruthEdge::kDrop) return false;
+    p_out = as_vec(after == truth.begin() ? truth.front() : truth.back());
+    return true;
+  }
+  const TruthRecord& a = *(after - 1);
+  const TruthRecord& b = *after;
+  if (b.t - a.t > max_gap_s) return false;
+  const double ratio = (t - a.t) / (b.t - a.t);
+  p_out = as_vec(a) + ratio * (as_vec(b) - as_vec(a));
+  return true;
+}
+
+double percentile(std::vector<double> v, double q) {
+  UWB_CHECK(q >= 0 && q <= 100, "percentile: q must be in [0, 100]");
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const double pos = q / 100.0 * static_cast<double>(v.size() - 1);
+  const auto lo = static_cast<std::size_t>(std::floor(pos));
+  const std::size_t hi = std::min(lo + 1, v.size() - 1);
+  return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
+}
+
+ErrorStats error_stats(const std::vector<double>& err) {
+  ErrorStats s;
+  s.n = err.size();
+  if (err.empty()) return s;
+  double sum = 0, sum2 = 0;
+  for (double e : err) {
+    sum += e;
+    sum2 += e * e;
+    s.max = std::max(s.max, e);
+  }
+  const double n = static_cast<double>(err.size());
+  s.mean = sum / n;
+  s.rmse = std::sqrt(sum2 / n);
+  s.median = percentile(err, 50);
+  s.p90 = percentile(err, 90);
+  s.p95 = percentile(err, 95);
+  return s;
+}
+
+TrackError track_error(std::span<const TruthRecord> truth, std::span<const PositionRecord> est,
+                       const TrackErrorOptions& opts) {
+  for (std::size_t i = 1; i < truth.size(); ++i)
+    UWB_CHECK(truth[i].t >= truth[i - 1].t, "track_error: truth must be sorted by time");
+  TrackError out;
+  for (std::size_t i = 0; i < est.size(); ++i) {
+    Vec3 p;
+    if (!interpolate_truth(truth, est[i].t, p, opts.edge, opts.max_truth_gap_s)) {
+      ++out.n_dropped;
+      continue;
+    }
+    p.z() += opts.truth_z_offset_m;
+    const Vec3 e(est[i].x - p.x(), est[i].y - p.y(), est[i].z - p.z());
+    out.t.push_back(est[i].t);
+    out.index.push_back(i);
+    out.truth.push_back(p);
+    out.err_2d_m.push_back(e.head<2>().norm());
+    out.err_3d_m.push_back(e.norm());
+  }
+  out.stats_2d = error_stats(out.err_2d_m);
+  out.stats_3d = error_stats(out.err_3d_m);
+  return out;
+}
+
+}  // namespace uwb::solve
