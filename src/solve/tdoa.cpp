@@ -1,0 +1,476 @@
+// Position from range differences (TDoA): the noise model of the differences, a closed-form first
+// solution and the non-linear weighted LS refinement. The measurement is the DTDoA difference of
+// thesis eq. (2.46) expressed as a distance, d_ab = d(p, b) - d(p, a) + noise.
+//
+// Closed form. Every pair set is first converted against one reference anchor r (the anchor that
+// appears in most pairs): the per-anchor differences delta_i = rho_i - rho_r are the generalised LS
+// solution of d = D delta with the pairs' covariance, which returns the measurements unchanged when
+// every pair already contains r. With q = p - a_r, b_i = a_i - a_r and rho_r = |q|, squaring
+// rho_i = delta_i + rho_r gives the linear equations of Chan & Ho (1994)
+//     2 b_i^T q + 2 delta_i rho_r = |b_i|^2 - delta_i^2,
+// whose error is about 2 rho_i e_i, hence the weight (B C_delta B)^-1 with B = diag(rho_i).
+// Candidates: Chan's step 1 (q and rho_r free) and step 2 (the squared-coordinate correction with
+// rho_r^2 = |q|^2), and the two roots of the spherical-intersection quadratic obtained by solving
+// for q as an affine function of rho_r and imposing rho_r = |q|, which also covers the minimal case
+// (n pairs for n unknowns) and tags where Chan's step 1 is singular (e.g. equidistant from all
+// anchors). Each is run twice (B = I, then B from the best estimate), and the candidate with the
+// smallest whitened TDoA cost is kept: the root "consistent with the data".
+//
+// Refinement: Levenberg-Marquardt (Marquardt's diagonal scaling, so with the default small damping
+// it is Gauss-Newton with automatic step control) on the residuals whitened once per solve by the
+// Cholesky factor of the covariance; cov = (J^T C^-1 J)^-1. A covariance that is only positive
+// semi-definite (redundant pairs such as every pair of anchors under the per-anchor model) is
+// whitened by its pseudo-inverse square root, which is exact there because the differences and
+// their noise both lie in its range.
+#include "uwb/solve/tdoa.hpp"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+
+#include "uwb/model/range_model.hpp"
+
+namespace uwb::solve {
+namespace {
+
+/// Eigenvalues of C below this fraction of the largest are its null space (redundant pairs).
+constexpr double kNullEigenvalueFraction = 1e-12;
+/// A covariance eigenvalue below -this fraction of the largest makes C not a covariance.
+constexpr double kNegativeEigenvalueFraction = 1e-9;
+/// Relative asymmetry tolerated in a user-given covariance.
+constexpr double kSymmetryTolerance = 1e-9;
+/// Ranges shorter than this get this value in Chan's weight B = diag(rho_i) [m].
+constexpr double kMinWeightRange_m = 1e-3;
+/// Marquardt scaling floor, relative to the largest diagonal entry of the normal matrix.
+constexpr double kDiagonalFloor = 1e-9;
+/// Damping beyond which no descent direction is left: the iterate is a minimum to rounding.
+constexpr double kMaxLambda = 1e12;
+
+struct Prepared {
+  int n = 3;
+  double z_fixed = 0;   ///< z of the point when n == 2 (0 in planar mode)
+  std::vector<Vec3> A;  ///< anchors in the measurement frame (planar: z = 0)
+  VecX d;               ///< measured differences
+  MatX C;               ///< pairs x pairs covariance
+  MatX W;               ///< whitener, W^T W = C^-1 (or C^+), rows <= pairs
+  Vec3 centroid = Vec3::Zero();
+};
+
+/// W with W^T W = C^-1 when C is positive definite (W = L^-1), else the pseudo-inverse square
+/// root. False when C is not a covariance.
+bool make_whitener(const MatX& C, MatX& W) {
+  const Eigen::Index m = C.rows();
+  Eigen::LLT<MatX> llt(C);
+  if (llt.info() == Eigen::Success && llt.rcond() > kNullEigenvalueFraction) {
+    W = llt.matrixL().solve(MatX::Identity(m, m));
+    return W.allFinite();
+  }
+  Eigen::SelfAdjointEigenSolver<MatX> es(C);
+  if (es.info() != Eigen::Success) return false;
+  const VecX& l = es.eigenvalues();
+  const double lmax = l.cwiseAbs().maxCoeff();
+  if (!(lmax > 0) || l.minCoeff() < -kNegativeEigenvalueFraction * lmax) return false;
+  Eigen::Index r = 0;
+  for (Eigen::Index i = 0; i < m; ++i) r += l(i) > kNullEigenvalueFraction * lmax;
+  W.resize(r, m);
+  r = 0;
+  for (Eigen::Index i = 0; i < m; ++i)
+    if (l(i) > kNullEigenvalueFraction * lmax)
+      W.row(r++) = es.eigenvectors().col(i).transpose() / std::sqrt(l(i));
+  return W.allFinite();
+}
+
+int find_root(std::vector<int>& parent, int i) {
+  while (parent[i] != i) i = parent[i] = parent[parent[i]];
+  return i;
+}
+
+/// Checks the problem and builds the frame, covariance and whitener.
+SolveStatus prepare(const TdoaProblem& prob, const Options& opts, Prepared& pr) {
+  if (!opts.validate().empty()) return SolveStatus::kInvalidInput;
+  const int na = static_cast<int>(prob.anchors.size());
+  const int m = static_cast<int>(prob.pairs.size());
+  for (const Vec3& a : prob.anchors)
+    if (!a.allFinite()) return SolveStatus::kInvalidInput;
+  if (!prob.anchor_sigma_m.empty() && static_cast<int>(prob.anchor_sigma_m.size()) != na)
+    return SolveStatus::kInvalidInput;
+  for (double s : prob.anchor_sigma_m)
+    if (!(s > 0) || !std::isfinite(s)) return SolveStatus::kInvalidInput;
+  for (const auto& p : prob.pairs)
+    if (p.a < 0 || p.b < 0 || p.a >= na || p.b >= na || p.a == p.b || !std::isfinite(p.ddiff_m))
+      return SolveStatus::kInvalidInput;
+  if (prob.covariance) {
+    const MatX& C = *prob.covariance;
+    if (C.rows() != m || C.cols() != m || !C.allFinite()) return SolveStatus::kInvalidInput;
+    if (m > 0 && (C - C.transpose()).cwiseAbs().maxCoeff() >
+                     kSymmetryTolerance * C.cwiseAbs().maxCoeff())
+      return SolveStatus::kInvalidInput;
+  }
+  pr.n = opts.dim;
+  if (m < pr.n) return SolveStatus::kTooFewMeasurements;
+  // Independent differences = anchors involved - connected components of the pair graph.
+  std::vector<int> parent(na);
+  std::iota(parent.begin(), parent.end(), 0);
+  std::vector<char> used(na, 0);
+  for (const auto& p : prob.pairs) {
+    used[p.a] = used[p.b] = 1;
+    parent[find_root(parent, p.a)] = find_root(parent, p.b);
+  }
+  int rank = 0;
+  for (int i = 0; i < na; ++i)
+    if (used[i]) rank += find_root(parent, i) != i;
+  if (rank < pr.n) return SolveStatus::kTooFewMeasurements;
+
+  const bool planar = opts.dim == 2 && !opts.known_height_m;
+  pr.z_fixed = opts.dim == 2 && opts.known_height_m ? *opts.known_height_m : 0.0;
+  pr.A.resize(na);
+  pr.centroid.setZero();
+  for (int i = 0; i < na; ++i) {
+    pr.A[i] = planar ? Vec3(prob.anchors[i].x(), prob.anchors[i].y(), 0.0) : prob.anchors[i];
+    pr.centroid += pr.A[i];
+  }
+  pr.centroid /= na;
+  if (pr.n == 2) pr.centroid.z() = pr.z_fixed;
+  pr.d.resize(m);
+  for (int k = 0; k < m; ++k) pr.d(k) = prob.pairs[k].ddiff_m;
+  pr.C = tdoa_covariance(prob);
+  if (!make_whitener(pr.C, pr.W)) return SolveStatus::kInvalidInput;
+  return SolveStatus::kOk;
+}
+
+Vec3 to_point(const Prepared& pr, const VecX& x) {
+  return pr.n == 3 ? Vec3(x(0), x(1), x(2)) : Vec3(x(0), x(1), pr.z_fixed);
+}
+
+/// r = measured - predicted at x; J (optional) = d predicted / d x.
+void evaluate(const Prepared& pr, const TdoaProblem& prob, const VecX& x, VecX& r, MatX* J) {
+  const Vec3 p = to_point(pr, x);
+  Eigen::Matrix<double, 1, 3> Jk;
+  for (Eigen::Index k = 0; k < r.size(); ++k) {
+    const auto& pair = prob.pairs[k];
+    const double h = model::TdoaRange{pr.A[pair.a], pr.A[pair.b]}.predict(p, J ? &Jk : nullptr);
+    r(k) = pr.d(k) - h;
+    if (J) J->row(k) = Jk.leftCols(pr.n);
+  }
+}
+
+double whitened_cost(const Prepared& pr, const TdoaProblem& prob, const VecX& x, VecX& r) {
+  evaluate(pr, prob, x, r, nullptr);
+  return (pr.W * r).squaredNorm();
+}
+
+/// The closed-form first solution (see the file comment). On kOk, x holds the estimate.
+SolveStatus linear_impl(const Prepared& pr, const TdoaProblem& prob, const Options& opts,
+                        VecX& x) {
+  const int n = pr.n;
+  const int na = static_cast<int>(pr.A.size());
+  const int m = static_cast<int>(prob.pairs.size());
+  // Reference: the anchor in most pairs; its connected component of the pair graph is used.
+  std::vector<int> degree(na, 0), parent(na);
+  std::iota(parent.begin(), parent.end(), 0);
+  for (const auto& p : prob.pairs) {
+    ++degree[p.a];
+    ++degree[p.b];
+    parent[find_root(parent, p.a)] = find_root(parent, p.b);
+  }
+  const int ref = static_cast<int>(std::max_element(degree.begin(), degree.end()) - degree.begin());
+  const int ref_root = find_root(parent, ref);
+  std::vector<int> col(na, -1), members;  // column of anchor i in delta (ref: none)
+  for (int i = 0; i < na; ++i)
+    if (i != ref && degree[i] > 0 && find_root(parent, i) == ref_root) {
+      col[i] = static_cast<int>(members.size());
+      members.push_back(i);
+    }
+  const int K = static_cast<int>(members.size());
+  if (K < n) return SolveStatus::kDegenerateGeometry;  // component too small for the linear form
+  std::vector<int> cp;
+  for (int k = 0; k < m; ++k)
+    if (find_root(parent, prob.pairs[k].a) == ref_root) cp.push_back(k);
+  const int mc = static_cast<int>(cp.size());
+
+  // Pairs -> per-anchor differences against the reference (generalised LS).
+  MatX Cc(mc, mc), D = MatX::Zero(mc, K);
+  VecX dc(mc);
+  for (int i = 0; i < mc; ++i) {
+    for (int j = 0; j < mc; ++j) Cc(i, j) = pr.C(cp[i], cp[j]);
+    const auto& p = prob.pairs[cp[i]];
+    if (col[p.b] >= 0) D(i, col[p.b]) += 1.0;
+    if (col[p.a] >= 0) D(i, col[p.a]) -= 1.0;
+    dc(i) = pr.d(cp[i]);
+  }
+  MatX Wc;
+  if (mc == m) {
+    Wc = pr.W;
+  } else if (!make_whitener(Cc, Wc)) {
+    return SolveStatus::kDegenerateGeometry;
+  }
+  const MatX WD = Wc * D;
+  const MatX Nd = WD.transpose() * WD;  // = C_delta^-1
+  Eigen::LLT<MatX> lltd(Nd);
+  if (lltd.info() != Eigen::Success || !(lltd.rcond() >= opts.degenerate_rcond))
+    return SolveStatus::kDegenerateGeometry;
+  const VecX delta = lltd.solve(WD.transpose() * (Wc * dc));
+
+  // Chan & Ho's linear equations in q = p - a_ref.
+  const Vec3 aref = pr.A[ref];
+  const double cz = n == 2 ? pr.z_fixed - aref.z() : 0.0;  // fixed z offset of q (planar: 0)
+  MatX Gq(K, n);
+  VecX g(K), h(K);
+  for (int j = 0; j < K; ++j) {
+    const Vec3 b = pr.A[members[j]] - aref;
+    Gq.row(j) = 2.0 * b.head(n).transpose();
+    g(j) = 2.0 * delta(j);
+    h(j) = b.squaredNorm() - delta(j) * delta(j) - (n == 2 ? 2.0 * b.z() * cz : 0.0);
+  }
+
+  double best_cost = std::numeric_limits<double>::infinity();
+  VecX best(n), xc(n), rbuf(m);
+  const auto consider = [&](const VecX& q) {
+    xc = q + aref.head(n);
+    if (!xc.allFinite()) return;
+    const double c = whitened_cost(pr, prob, xc, rbuf);
+    if (c < best_cost) {
+      best_cost = c;
+      best = xc;
+    }
+  };
+
+  VecX bscale = VecX::Ones(K);
+  for (int pass = 0; pass < 2; ++pass) {
+    MatX W1 = Nd;  // (B C_delta B)^-1 = B^-1 C_delta^-1 B^-1
+    for (int i = 0; i < K; ++i)
+      for (int j = 0; j < K; ++j) W1(i, j) /= bscale(i) * bscale(j);
+
+    // Spherical intersection: q(rho) = qa + qb rho, then rho^2 = |q(rho)|^2 + cz^2.
+    const MatX M = Gq.transpose() * W1 * Gq;
+    Eigen::LLT<MatX> lltm(M);
+    if (lltm.info() != Eigen::Success || !(lltm.rcond() >= opts.degenerate_rcond)) {
+      if (pass == 0) return SolveStatus::kDegenerateGeometry;  // anchors do not span the space
+      break;
+    }
+    const VecX qa = lltm.solve(Gq.transpose() * (W1 * h));
+    const VecX qb = -lltm.solve(Gq.transpose() * (W1 * g));
+    const double qa2 = qa.squaredNorm() + cz * cz, ab = qa.dot(qb), a2 = qb.squaredNorm() - 1.0;
+    // a2 rho^2 + 2 ab rho + qa2 = 0
+    if (std::abs(a2) < 1e-12) {
+      if (ab != 0) consider(qa + qb * std::max(0.0, -qa2 / (2.0 * ab)));
+    } else {
+      const double disc = std::max(0.0, ab * ab - a2 * qa2);
+      const double s = -(ab + std::copysign(std::sqrt(disc), ab));  // stable pair of roots
+      consider(qa + qb * std::max(0.0, s / a2));
+      if (s != 0) consider(qa + qb * std::max(0.0, qa2 / s));
+    }
+
+    // Chan's step 1: theta = [q; rho_r] free.
+    MatX G(K, n + 1);
+    G << Gq, g;
+    const MatX N1 = G.transpose() * W1 * G;
+    Eigen::LLT<MatX> llt1(N1);
+    if (llt1.info() == Eigen::Success && llt1.rcond() >= opts.degenerate_rcond) {
+      const VecX theta = llt1.solve(G.transpose() * (W1 * h));
+      consider(theta.head(n));
+      // Chan's step 2: unknowns q_k^2 from h' = [q_k^2; rho^2 - cz^2], G' = [I; 1^T], with
+      // cov(h') = B' cov(theta) B', B' = diag(theta) (so its inverse is B'^-1 N1 B'^-1).
+      VecX hp(n + 1), bp(n + 1);
+      for (int k = 0; k <= n; ++k) {
+        bp(k) = std::abs(theta(k)) > 1e-12 ? theta(k) : 1e-12;
+        hp(k) = theta(k) * theta(k);
+      }
+      hp(n) -= cz * cz;
+      MatX Wp = N1;
+      for (int i = 0; i <= n; ++i)
+        for (int j = 0; j <= n; ++j) Wp(i, j) /= bp(i) * bp(j);
+      MatX Gp = MatX::Zero(n + 1, n);
+      Gp.topRows(n).setIdentity();
+      Gp.row(n).setOnes();
+      Eigen::LLT<MatX> llt2(Gp.transpose() * Wp * Gp);
+      if (llt2.info() == Eigen::Success) {
+        const VecX z2 = llt2.solve(Gp.transpose() * (Wp * hp));
+        VecX q(n);
+        for (int k = 0; k < n; ++k) q(k) = std::copysign(std::sqrt(std::max(0.0, z2(k))), theta(k));
+        consider(q);
+      }
+    }
+    if (!std::isfinite(best_cost)) break;
+    const Vec3 p = to_point(pr, best);
+    for (int j = 0; j < K; ++j)
+      bscale(j) = std::max(kMinWeightRange_m, (p - pr.A[members[j]]).norm());
+  }
+  if (!std::isfinite(best_cost)) return SolveStatus::kDegenerateGeometry;
+  x = best;
+  return SolveStatus::kOk;
+}
+
+/// Levenberg-Marquardt / Gauss-Newton from x. Returns kOk (converged), kMaxIterations,
+/// kDiverged or kDegenerateGeometry; x is the last accepted iterate.
+SolveStatus gn_impl(const Prepared& pr, const TdoaProblem& prob, const Options& opts, VecX& x,
+                    int& iterations) {
+  const int n = pr.n;
+  const Eigen::Index m = pr.d.size();
+  VecX r(m), rn(m), rw(pr.W.rows()), g(n), dx(n), xn(n), diag(n);
+  MatX J(m, n), Jn(m, n), Jw(pr.W.rows(), n), N(n, n), Ad(n, n);
+  Eigen::LDLT<MatX> ldlt(n);
+  evaluate(pr, prob, x, r, &J);
+  rw.noalias() = pr.W * r;
+  double cost = rw.squaredNorm();
+  double lambda = opts.lm_initial_lambda, nu = 2.0;
+  iterations = 0;
+  for (int it = 0; it < opts.max_iterations; ++it) {
+    Jw.noalias() = pr.W * J;
+    N.noalias() = Jw.transpose() * Jw;
+    g.noalias() = Jw.transpose() * rw;
+    const double dmax = N.diagonal().maxCoeff();
+    if (!(dmax > 0) || !std::isfinite(dmax)) return SolveStatus::kDegenerateGeometry;
+    diag = N.diagonal().cwiseMax(kDiagonalFloor * dmax);
+    for (;;) {  // inner loop: raise the damping until the step lowers the cost
+      Ad = N;
+      Ad.diagonal() += lambda * diag;
+      ldlt.compute(Ad);
+      dx = ldlt.solve(g);
+      ++iterations;
+      if (!dx.allFinite()) return SolveStatus::kDegenerateGeometry;
+      xn = x + dx;
+      if (dx.norm() < opts.step_tolerance_m) {
+        x = xn;
+        return SolveStatus::kOk;
+      }
+      evaluate(pr, prob, xn, rn, &Jn);
+      rw.noalias() = pr.W * rn;
+      const double cost_n = rw.squaredNorm();
+      if (cost_n <= cost) {
+        x.swap(xn);
+        r.swap(rn);
+        J.swap(Jn);
+        cost = cost_n;
+        lambda = std::max(lambda / 3.0, 1e-15);
+        nu = 2.0;
+        if ((to_point(pr, x) - pr.centroid).norm() > opts.max_distance_m)
+          return SolveStatus::kDiverged;
+        break;
+      }
+      lambda *= nu;
+      nu *= 2.0;
+      if (lambda > kMaxLambda) {  // no descent left: a minimum to rounding
+        rw.noalias() = pr.W * r;
+        return SolveStatus::kOk;
+      }
+      if (iterations >= opts.max_iterations) return SolveStatus::kMaxIterations;
+    }
+    if (iterations >= opts.max_iterations) return SolveStatus::kMaxIterations;
+  }
+  return SolveStatus::kMaxIterations;
+}
+
+/// Fills the result at x: residuals, cost, covariance (J^T C^-1 J)^-1, status.
+void finish(const Prepared& pr, const TdoaProblem& prob, const Options& opts, const VecX& x,
+            SolveStatus st, Result& res) {
+  const int n = pr.n;
+  const Eigen::Index m = pr.d.size();
+  const Vec3 p = to_point(pr, x);
+  res.residuals_m.resize(m);
+  res.weights = VecX::Ones(m);
+  res.n_used = static_cast<int>(m);
+  if (st == SolveStatus::kOk || st == SolveStatus::kMaxIterations) {
+    if (!p.allFinite() || (p - pr.centroid).norm() > opts.max_distance_m) st = SolveStatus::kDiverged;
+  }
+  if (st == SolveStatus::kOk || st == SolveStatus::kMaxIterations) {
+    MatX J(m, n);
+    evaluate(pr, prob, x, res.residuals_m, &J);
+    const MatX Jw = pr.W * J;
+    res.cost = (pr.W * res.residuals_m).squaredNorm();
+    Eigen::LLT<MatX> llt(Jw.transpose() * Jw);
+    if (llt.info() == Eigen::Success && llt.rcond() >= opts.degenerate_rcond) {
+      res.cov.setZero();
+      res.cov.topLeftCorner(n, n) = llt.solve(MatX::Identity(n, n));
+      res.p_world = p;
+      res.status = st;
+      if (res.cov.allFinite()) return;
+    }
+    st = SolveStatus::kDegenerateGeometry;
+  }
+  // Not usable: the best finite point (the given start if finite, else the centroid).
+  res.p_world = p.allFinite() && (p - pr.centroid).norm() <= opts.max_distance_m ? p : pr.centroid;
+  res.cov.setZero();
+  VecX xf = res.p_world.head(n);
+  evaluate(pr, prob, xf, res.residuals_m, nullptr);
+  res.cost = (pr.W * res.residuals_m).squaredNorm();
+  res.status = st;
+}
+
+}  // namespace
+
+MatX tdoa_covariance(const TdoaProblem& problem) {
+  if (problem.covariance) return *problem.covariance;
+  const auto& P = problem.pairs;
+  const auto s2 = [&](int i) {
+    const double s = problem.anchor_sigma_m.empty() ? 1.0 : problem.anchor_sigma_m.at(i);
+    return s * s;
+  };
+  const Eigen::Index m = static_cast<Eigen::Index>(P.size());
+  MatX C(m, m);
+  // cov(d_ab, d_cd) = s_b^2 [b=d] + s_a^2 [a=c] - s_a^2 [a=d] - s_b^2 [b=c]
+  for (Eigen::Index i = 0; i < m; ++i)
+    for (Eigen::Index j = 0; j <= i; ++j) {
+      const auto& u = P[i];
+      const auto& v = P[j];
+      double c = 0;
+      if (u.b == v.b) c += s2(u.b);
+      if (u.a == v.a) c += s2(u.a);
+      if (u.a == v.b) c -= s2(u.a);
+      if (u.b == v.a) c -= s2(u.b);
+      C(i, j) = C(j, i) = c;
+    }
+  return C;
+}
+
+Result solve_tdoa_linear(const TdoaProblem& problem, const Options& opts) {
+  Result res;
+  Prepared pr;
+  res.status = prepare(problem, opts, pr);
+  if (res.status != SolveStatus::kOk) {
+    if (!pr.A.empty()) res.p_world = pr.centroid;
+    return res;
+  }
+  VecX x = pr.centroid.head(pr.n);
+  const SolveStatus st = linear_impl(pr, problem, opts, x);
+  finish(pr, problem, opts, x, st, res);
+  res.iterations = 0;
+  return res;
+}
+
+Result solve_tdoa(const TdoaProblem& problem, const Options& opts, const Vec3* initial) {
+  Result res;
+  Prepared pr;
+  res.status = prepare(problem, opts, pr);
+  if (res.status != SolveStatus::kOk) {
+    if (!pr.A.empty()) res.p_world = pr.centroid;
+    return res;
+  }
+  VecX x = pr.centroid.head(pr.n);
+  if (initial) {
+    if (!initial->allFinite()) {
+      res.status = SolveStatus::kInvalidInput;
+      res.p_world = pr.centroid;
+      return res;
+    }
+    x = initial->head(pr.n);
+  } else {
+    // A degenerate closed form (e.g. too few anchors in one connected set of pairs) still
+    // leaves the iteration from the centroid, which reports its own status.
+    linear_impl(pr, problem, opts, x);
+  }
+  if ((to_point(pr, x) - pr.centroid).norm() > opts.max_distance_m) {
+    finish(pr, problem, opts, pr.centroid.head(pr.n), SolveStatus::kDiverged, res);
+    return res;
+  }
+  int iterations = 0;
+  const SolveStatus st = gn_impl(pr, problem, opts, x, iterations);
+  finish(pr, problem, opts, x, st, res);
+  res.iterations = iterations;
+  return res;
+}
+
+}  // namespace uwb::solve
