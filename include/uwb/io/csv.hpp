@@ -26,9 +26,13 @@ std::vector<Record> read_csv(const std::filesystem::path& path, std::string_view
 /// Writes records of one type; the header is written before the first row.
 class CsvWriter {
  public:
+  /// Throws std::invalid_argument for an unknown `type`.
   CsvWriter(std::ostream& out, std::string_view type);
-  /// Throws std::invalid_argument if `r` is not of this writer's type. For `rx`, the payload
-  /// keys of the first record fix the extra columns; later records must have the same keys.
+  /// For `rx`: fixes the payload columns up front (e.g. the union over all records).
+  CsvWriter(std::ostream& out, std::string_view type, std::vector<std::string> payload_keys);
+  /// Throws std::invalid_argument if `r` is not of this writer's type or holds a non-finite
+  /// number. For `rx`, the payload keys of the first record fix the extra columns unless the
+  /// constructor did; a later record may lack some (empty cells) but must not add new ones.
   void write(const Record& r);
 
  private:
@@ -36,6 +40,7 @@ class CsvWriter {
   std::string type_;
   bool header_written_ = false;
   std::vector<std::string> payload_keys_;
+  bool payload_fixed_ = false;
 };
 
 }  // namespace uwb::io

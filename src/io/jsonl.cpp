@@ -1,0 +1,146 @@
+// JSON-lines codec (jsonl.hpp): each line is parsed strictly (json_internal.hpp), its `type`
+// picks the record, unknown keys are rejected before any field is read (rx keeps extra
+// numeric keys as payload), and the shared decoder (codec_internal.hpp) applies the value
+// rules. The writer emits the fields in their documented order with shortest round-trip
+// doubles, so write -> read gives back the same bits.
+#include "uwb/io/jsonl.hpp"
+
+#include <fstream>
+#include <istream>
+#include <ostream>
+#include <stdexcept>
+
+#include "json_internal.hpp"
+
+namespace uwb::io {
+namespace {
+
+using detail::fail;
+using detail::json;
+
+struct JsonSink {
+  std::string& out;
+  void key(std::string_view n) {
+    out += ',';
+    detail::append_json_string(out, n);
+    out += ':';
+  }
+  static void finite(std::string_view n, double v) {
+    if (!std::isfinite(v)) throw std::invalid_argument(std::string(n) + ": cannot write a non-finite number");
+  }
+  void num(std::string_view n, double v) {
+    finite(n, v);
+    key(n);
+    detail::append_num(out, v);
+  }
+  void opt_num(std::string_view n, const std::optional<double>& v) {
+    if (v) num(n, *v);
+  }
+  void integer(std::string_view n, std::int64_t v) {
+    key(n);
+    detail::append_int(out, v);
+  }
+  void opt_integer(std::string_view n, const std::optional<std::int64_t>& v) {
+    if (v) integer(n, *v);
+  }
+  void str(std::string_view n, std::string_view v) {
+    key(n);
+    detail::append_json_string(out, v);
+  }
+  void arr(std::string_view n, std::span<const double> v, bool required) {
+    if (!required && v.empty()) return;
+    for (double x : v) finite(n, x);
+    key(n);
+    out += '[';
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      if (i) out += ',';
+      detail::append_num(out, v[i]);
+    }
+    out += ']';
+  }
+  void cov(const CovUpper& c) { arr("cov", std::span<const double>(c.data(), 6), true); }
+  void payload(const std::map<std::string, double, std::less<>>& p) {
+    for (const auto& [k, v] : p) {
+      if (k == "type" || detail::is_field(detail::kRxIndex, k, false))
+        throw std::invalid_argument("rx payload key \"" + k + "\" is a field name");
+      num(k, v);
+    }
+  }
+};
+
+}  // namespace
+
+Record parse_jsonl_line(std::string_view text, std::string_view file, std::size_t line_no) {
+  const json j = detail::parse_json(text, file, line_no);
+  if (!j.is_object()) fail(file, line_no, "", "a record must be a JSON object", "wrong-type");
+  const auto t = j.find("type");
+  if (t == j.end()) fail(file, line_no, "type", std::string(detail::kMissing), "missing-field");
+  if (!t->is_string()) fail(file, line_no, "type", "must be a string", "wrong-type");
+  const std::string& type = t->get_ref<const std::string&>();
+  const int idx = detail::type_index(type);
+  if (idx < 0)
+    fail(file, line_no, "type",
+         "unknown record type " + detail::quote_msg(type) + " (expected one of " +
+             detail::type_list() + ")", "unknown-type");
+  const auto index = static_cast<std::size_t>(idx);
+  if (index != detail::kRxIndex)
+    for (auto it = j.begin(); it != j.end(); ++it)
+      if (it.key() != "type" && !detail::is_field(index, it.key(), false))
+        fail(file, line_no, it.key(), "unknown field for type " + detail::quote_msg(type),
+             "unknown-field");
+  detail::JsonSource src(j, file, line_no);
+  return detail::decode(index, src);
+}
+
+std::vector<Record> read_jsonl(std::istream& in, std::string_view file, const ReadOptions& opts,
+                               ReadReport* report) {
+  ReadReport local;
+  ReadReport& rep = report ? *report : local;
+  rep = {};
+  std::vector<Record> out;
+  std::string line;
+  std::size_t content_lines = 0;
+  while (std::getline(in, line)) {
+    ++rep.lines;
+    std::string_view s = line;
+    while (!s.empty() && (s.back() == '\r' || s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
+    while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
+    if (s.empty() || s.front() == '#') continue;
+    ++content_lines;
+    try {
+      out.push_back(parse_jsonl_line(s, file, rep.lines));
+      ++rep.records;
+      rep.record_lines.push_back(rep.lines);
+    } catch (const InputError& e) {
+      if (!opts.lenient) throw;
+      rep.add_skip(e);
+    }
+  }
+  if (out.empty())
+    fail(file, 0, "",
+         content_lines ? "no valid record (" + std::to_string(rep.skipped) + " lines skipped)"
+                       : std::string("empty file (no records)"),
+         "empty");
+  return out;
+}
+
+std::vector<Record> read_jsonl(const std::filesystem::path& path, const ReadOptions& opts,
+                               ReadReport* report) {
+  std::ifstream in(path);
+  if (!in) fail(path.string(), 0, "", "cannot open file", "io");
+  return read_jsonl(in, path.string(), opts, report);
+}
+
+std::string to_jsonl(const Record& r) {
+  std::string out = "{\"type\":\"";
+  out += record_type(r);
+  out += '"';
+  JsonSink sink{out};
+  detail::encode(r, sink);
+  out += '}';
+  return out;
+}
+
+void write_jsonl(std::ostream& out, const Record& r) { out << to_jsonl(r) << '\n'; }
+
+}  // namespace uwb::io
