@@ -14,3 +14,4 @@ add_test(NAME install_consumer
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/consumer_test.sh ${CMAKE_BINARY_DIR}
                  ${CMAKE_BINARY_DIR}/install-test)
 set_tests_properties(install_consumer PROPERTIES LABELS install RUN_SERIAL TRUE)
+add_subdirectory(${PROJECT_SOURCE_DIR}/fuzz/replay ${CMAKE_BINARY_DIR}/fuzz-replay)
