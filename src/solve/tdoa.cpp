@@ -18,7 +18,8 @@
 //
 // Refinement: Levenberg-Marquardt (Marquardt's diagonal scaling, so with the default small damping
 // it is Gauss-Newton with automatic step control) on the residuals whitened once per solve by the
-// Cholesky factor of the covariance; cov = (J^T C^-1 J)^-1. A covariance that is only positive
+// Cholesky factor of the covariance, with the exact Hessian in place of J^T C^-1 J whenever it is
+// positive definite (cheap here, see gn_impl); cov = (J^T C^-1 J)^-1. A covariance that is only positive
 // semi-definite (redundant pairs such as every pair of anchors under the per-anchor model) is
 // whitened by its pseudo-inverse square root, which is exact there because the differences and
 // their noise both lie in its range.
@@ -313,6 +314,9 @@ SolveStatus gn_impl(const Prepared& pr, const TdoaProblem& prob, const Options& 
   VecX r(m), rn(m), rw(pr.W.rows()), g(n), dx(n), xn(n), diag(n);
   MatX J(m, n), Jn(m, n), Jw(pr.W.rows(), n), N(n, n), Ad(n, n);
   Eigen::LDLT<MatX> ldlt(n);
+  Eigen::LLT<MatX> newton(n);
+  VecX v(m), coef(static_cast<Eigen::Index>(pr.A.size()));
+  MatX Hn(n, n);
   evaluate(pr, prob, x, r, &J);
   rw.noalias() = pr.W * r;
   double cost = rw.squaredNorm();
@@ -325,8 +329,33 @@ SolveStatus gn_impl(const Prepared& pr, const TdoaProblem& prob, const Options& 
     const double dmax = N.diagonal().maxCoeff();
     if (!(dmax > 0) || !std::isfinite(dmax)) return SolveStatus::kDegenerateGeometry;
     diag = N.diagonal().cwiseMax(kDiagonalFloor * dmax);
+    // Newton's Hessian adds -sum_k (C^-1 r)_k d2h_k; per anchor d2|p - a| = (I - u u^T) / rho,
+    // so it costs one pass over the anchors. With noisy data and weak geometry (far outside the
+    // hull) Gauss-Newton alone converges only linearly; the full Hessian, used when positive
+    // definite, restores quadratic convergence. The covariance stays (J^T C^-1 J)^-1.
+    v.noalias() = pr.W.transpose() * rw;
+    coef.setZero();
+    for (Eigen::Index k = 0; k < m; ++k) {
+      coef(prob.pairs[k].b) += v(k);
+      coef(prob.pairs[k].a) -= v(k);
+    }
+    Hn = N;
+    {
+      const Vec3 p = to_point(pr, x);
+      for (Eigen::Index i = 0; i < coef.size(); ++i) {
+        if (coef(i) == 0) continue;
+        const Vec3 dv = p - pr.A[i];
+        const double rho = dv.norm();
+        if (rho < kMinWeightRange_m) continue;  // curvature unbounded at an anchor: leave it out
+        const Vec3 ui = dv / rho;
+        const Mat3 Hi = (Mat3::Identity() - ui * ui.transpose()) / rho;
+        Hn -= coef(i) * Hi.topLeftCorner(n, n);
+      }
+    }
+    newton.compute(Hn);
+    const MatX& base = (newton.info() == Eigen::Success && Hn.allFinite()) ? Hn : N;
     for (;;) {  // inner loop: raise the damping until the step lowers the cost
-      Ad = N;
+      Ad = base;
       Ad.diagonal() += lambda * diag;
       ldlt.compute(Ad);
       dx = ldlt.solve(g);
