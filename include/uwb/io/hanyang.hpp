@@ -112,6 +112,24 @@ std::vector<TruthRecord> protocol_truth(const std::vector<TruthRecord>& truth,
 /// Estimates inside the window (inclusive), in input order.
 std::vector<PositionRecord> in_window(const std::vector<PositionRecord>& est, const EvalWindow& w);
 
+// ---- settings of our pipeline on this dataset (`uwbkit hanyang run`, docs/validation.md) ------
+
+/// Tag antenna height above the RTK truth's z = 0 [m]. Source: the authors' script scores z
+/// against truth z + 1 m (and their 3-D figures reproduce only with that offset); the range
+/// residuals of the high anchors (z = 1.97 m) against truth near the anchors agree (mean
+/// residual within a few cm for h = 1.0 .. 1.2 m, 0.3 m off at h = 0). docs/hanyang.md.
+inline constexpr double kTagAntennaHeight_m = 1.0;
+/// Epoch length: one ranging period of the DWM1001 anchors (about 10 Hz each).
+inline constexpr double kEpochWindow_s = 0.1;
+/// Range-jump gate: the authors' LS uses 0.5 m between consecutive ranges of one anchor.
+inline constexpr double kRangeJumpGate_m = 0.5;
+/// Position-jump gate [m] (widened by the top speed times dt).
+inline constexpr double kPositionJumpGate_m = 1.0;
+/// Top walking speed assumed by both gates [m/s] (a brisk walk; the truth peaks near 2 m/s).
+inline constexpr double kMaxWalkSpeed_mps = 3.0;
+/// Consecutive rejections after which a gate re-opens.
+inline constexpr int kGateReopenAfter = 5;
+
 // ---- static measurements -------------------------------------------------------------------
 
 /// One static file.

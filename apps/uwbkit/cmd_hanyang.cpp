@@ -1,0 +1,379 @@
+// `uwbkit hanyang eval|run|fit`: the Hanyang outdoor dataset (docs/hanyang.md, docs/validation.md).
+//   eval: the authors' protocol on their LS.csv / ESKF.csv (or on any estimate file of the
+//         same `timestamp,x,y,z` form) against RMSD_results.txt;
+//   run:  our ranges-only pipeline (epochs -> RangeTracker -> track_error) on dynamic cases;
+//   fit:  affine range bias and sigma versus distance from the static measurements.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <iomanip>
+#include <map>
+#include <memory>
+
+#include <Eigen/Dense>
+
+#include "command.hpp"
+#include "uwb/io/hanyang.hpp"
+#include "uwb/model/channel_defaults.hpp"
+#include "uwb/solve/epochs.hpp"
+#include "uwb/solve/range_tracker.hpp"
+#include "uwb/solve/track_error.hpp"
+
+namespace uwbkit {
+namespace {
+
+namespace fs = std::filesystem;
+namespace hy = uwb::io::hanyang;
+using uwb::solve::TrackErrorOptions;
+
+/// The authors' 3-D error compares the estimate with truth z + 1 m (their script's
+/// `estimated_z + 1`): with that offset their 3-D figures reproduce too.
+constexpr double kAuthorsTruthZOffset_m = 1.0;
+/// Tolerance of `eval --check` against RMSD_results.txt.
+constexpr double kCheckTol_m = 1e-3;
+
+struct Scored {
+  uwb::solve::TrackError err;
+  std::size_t in_window = 0;
+};
+
+Scored score(const hy::DynamicCase& c, const std::vector<uwb::PositionRecord>& est) {
+  const auto w = hy::protocol_window(c.truth, c.trajectory);
+  if (!w) throw uwb::io::InputError((c.dir / "trajectory.csv").string(), 0, "",
+                                    "the protocol window's start or end point is never reached");
+  TrackErrorOptions o;
+  o.truth_z_offset_m = kAuthorsTruthZOffset_m;
+  Scored s;
+  const auto in = hy::in_window(est, *w);
+  s.in_window = in.size();
+  s.err = uwb::solve::track_error(hy::protocol_truth(c.truth, *w), in, o);
+  return s;
+}
+
+std::string case_name(const fs::path& dir) {
+  const fs::path d = fs::absolute(dir).lexically_normal();
+  const fs::path p = d.filename().empty() ? d.parent_path() : d;
+  return p.parent_path().filename().string() + "/" + p.filename().string();
+}
+
+// ---- eval -----------------------------------------------------------------------------------
+
+struct EvalArgs {
+  std::vector<std::string> cases;
+  std::string estimates;
+  bool check = false;
+};
+
+int run_eval(const EvalArgs& a) {
+  bool ok = true;
+  std::printf("%-22s %-6s %6s %10s %10s %10s %10s\n", "case", "est", "n", "rmse_2d", "published",
+              "rmse_3d+1", "published");
+  for (const std::string& dir : a.cases) {
+    const hy::DynamicCase c = hy::read_dynamic_case(dir);
+    hy::PublishedRmse pub;
+    if (fs::exists(fs::path(dir) / "RMSD_results.txt"))
+      pub = hy::read_rmsd_results(fs::path(dir) / "RMSD_results.txt");
+    auto row = [&](const char* label, const std::vector<uwb::PositionRecord>& est,
+                   std::optional<double> p2, std::optional<double> p3) {
+      const Scored s = score(c, est);
+      std::printf("%-22s %-6s %6zu %10.6f %10s %10.6f %10s\n", case_name(dir).c_str(), label,
+                  s.err.stats_2d.n, s.err.stats_2d.rmse,
+                  p2 ? std::to_string(*p2).c_str() : "-", s.err.stats_3d.rmse,
+                  p3 ? std::to_string(*p3).c_str() : "-");
+      if (p2 && std::abs(s.err.stats_2d.rmse - *p2) > kCheckTol_m) ok = false;
+      if (p3 && std::abs(s.err.stats_3d.rmse - *p3) > kCheckTol_m) ok = false;
+    };
+    if (!a.estimates.empty()) {
+      row("file", hy::read_estimates(a.estimates), {}, {});
+    } else {
+      row("LS", c.ls, pub.ls_2d, pub.ls_3d);
+      row("ESKF", c.eskf, pub.eskf_2d, pub.eskf_3d);
+    }
+  }
+  if (a.check) {
+    std::printf("check (|ours - published| <= %.0e m): %s\n", kCheckTol_m, ok ? "pass" : "FAIL");
+    return ok ? kExitOk : kExitFailure;
+  }
+  return kExitOk;
+}
+
+// ---- run ------------------------------------------------------------------------------------
+
+struct RunArgs {
+  std::vector<std::string> cases;
+  std::string solver = "gn", channel = "los", out, errors;
+  int dim = 2;
+  double height = hy::kTagAntennaHeight_m;
+  double window = hy::kEpochWindow_s;
+  double range_gate = 0, position_gate = 0, max_speed = hy::kMaxWalkSpeed_mps;
+  int reopen = hy::kGateReopenAfter;
+  bool gated = false, check = false;
+};
+
+uwb::solve::TrackerSolver parse_solver(const std::string& s) {
+  using uwb::solve::TrackerSolver;
+  if (s == "linear") return TrackerSolver::kLinear;
+  if (s == "wls") return TrackerSolver::kWls;
+  if (s == "gn") return TrackerSolver::kGaussNewton;
+  if (s == "lm") return TrackerSolver::kLevenbergMarquardt;
+  if (s == "robust") return TrackerSolver::kRobust;
+  throw std::invalid_argument("--solver: must be linear, wls, gn, lm or robust (got '" + s + "')");
+}
+
+int run_run(RunArgs a) {
+  if (a.gated) {
+    if (a.range_gate == 0) a.range_gate = hy::kRangeJumpGate_m;
+    if (a.position_gate == 0) a.position_gate = hy::kPositionJumpGate_m;
+  }
+  uwb::solve::RangeTrackerOptions t;
+  t.solver = parse_solver(a.solver);
+  t.solve.dim = a.dim;
+  if (a.dim == 2 && a.height >= 0) t.solve.known_height_m = a.height;
+  if (a.channel == "los") {
+    t.bias = uwb::model::kHanyangLosBias;
+    t.sigma = uwb::model::kHanyangLosSigma;
+  } else if (a.channel == "nlos") {
+    t.bias = uwb::model::kHanyangNlosBias;
+    t.sigma = uwb::model::kHanyangNlosSigma;
+  } else if (a.channel != "none") {
+    throw std::invalid_argument("--channel: must be los, nlos or none (got '" + a.channel + "')");
+  }
+  t.range_jump_m = a.range_gate;
+  t.position_jump_m = a.position_gate;
+  t.max_speed_mps = a.max_speed;
+  t.reopen_after = a.reopen;
+  if (std::string e = t.validate(); !e.empty()) throw std::invalid_argument(e);
+
+  std::printf("%-22s %6s %6s %8s %8s %8s %8s %9s %9s %8s %8s\n", "case", "n", "avail", "rmse_2d",
+              "median", "p95", "max", "pdop_med", "pdop_max", "LS", "ESKF");
+  bool ok = true;
+  std::ofstream errors;
+  if (!a.errors.empty()) {
+    errors.open(a.errors);
+    if (!errors) throw std::invalid_argument("--errors: cannot write " + a.errors);
+    errors << "case,t,x,y,truth_x,truth_y,err_2d_m,pdop\n";
+  }
+  std::ofstream out;
+  if (!a.out.empty()) {
+    out.open(a.out);
+    if (!out) throw std::invalid_argument("--out: cannot write " + a.out);
+    out << "timestamp,x,y,z\n";
+  }
+  for (const std::string& dir : a.cases) {
+    const hy::DynamicCase c = hy::read_dynamic_case(dir);
+    uwb::solve::EpochOptions eo;
+    eo.window_s = a.window;
+    eo.latest_per_anchor = true;
+    const auto epochs = uwb::solve::group_epochs<uwb::RangeRecord>(c.ranges, eo);
+    uwb::solve::RangeTracker tracker(c.site, t);
+    std::vector<uwb::PositionRecord> est;
+    std::vector<uwb::RangeRecord> buf;
+    for (const auto& e : epochs) {
+      buf.clear();
+      for (std::size_t i : e.indices) buf.push_back(c.ranges[i]);
+      if (auto fix = tracker.push(e.t, buf)) est.push_back(fix->position);
+    }
+    const Scored s = score(c, est);
+    // Availability: scored fixes over epochs inside the window.
+    const auto w = *hy::protocol_window(c.truth, c.trajectory);
+    std::size_t epochs_in = 0;
+    for (const auto& e : epochs) epochs_in += (e.t >= w.t_start && e.t <= w.t_end) ? 1 : 0;
+    std::vector<double> pdop;
+    const auto in = hy::in_window(est, w);
+    for (const auto& p : in)
+      if (p.pdop) pdop.push_back(*p.pdop);
+    hy::PublishedRmse pub;
+    if (fs::exists(fs::path(dir) / "RMSD_results.txt"))
+      pub = hy::read_rmsd_results(fs::path(dir) / "RMSD_results.txt");
+    const auto& st = s.err.stats_2d;
+    std::printf("%-22s %6zu %5.1f%% %8.3f %8.3f %8.3f %8.2f %9.1f %9.1f %8.3f %8.3f\n",
+                case_name(dir).c_str(), st.n,
+                epochs_in ? 100.0 * static_cast<double>(st.n) / static_cast<double>(epochs_in) : 0.0,
+                st.rmse, st.median, st.p95, st.max, uwb::solve::percentile(pdop, 50),
+                pdop.empty() ? 0.0 : *std::max_element(pdop.begin(), pdop.end()),
+                pub.ls_2d.value_or(NAN), pub.eskf_2d.value_or(NAN));
+    if (pub.ls_2d && !(st.rmse < *pub.ls_2d)) ok = false;
+    if (errors) {
+      for (std::size_t k = 0; k < s.err.t.size(); ++k) {
+        const auto& p = in[s.err.index[k]];
+        errors << case_name(dir) << ',' << std::setprecision(15) << p.t << ',' << p.x << ','
+               << p.y << ',' << s.err.truth[k].x() << ',' << s.err.truth[k].y() << ','
+               << s.err.err_2d_m[k] << ',' << p.pdop.value_or(NAN) << '\n';
+      }
+    }
+    if (out)
+      for (const auto& p : est)
+        out << std::setprecision(19) << p.t * 1e9 << ',' << std::setprecision(10) << p.x << ','
+            << p.y << ',' << p.z << '\n';
+    const auto& k = tracker.counters();
+    std::fprintf(stderr,
+                 "  %s: %d epochs, %d fixes; ranges gated %d/%d (re-opened %d); fixes gated %d "
+                 "(re-opened %d); solves:",
+                 case_name(dir).c_str(), k.epochs, k.fixes, k.ranges_gated, k.ranges,
+                 k.range_gate_reopened, k.fixes_gated, k.position_gate_reopened);
+    for (const auto& [name, n] : k.solve_status) std::fprintf(stderr, " %s %d", name.c_str(), n);
+    std::fprintf(stderr, "\n");
+  }
+  if (a.check) {
+    std::printf("check (rmse_2d < published LS on every case): %s\n", ok ? "pass" : "FAIL");
+    return ok ? kExitOk : kExitFailure;
+  }
+  return kExitOk;
+}
+
+// ---- fit ------------------------------------------------------------------------------------
+
+struct FitArgs {
+  std::string root;
+  std::string header;
+  bool strict = false;
+  int min_samples = 10;
+};
+
+struct Line {
+  double a = 0, b = 0, rms = 0;  // y = a + b x
+  std::size_t n = 0;
+};
+
+/// Ordinary least-squares line through (x, y), by Eigen's QR (a two-parameter regression, not
+/// a positioning solve).
+Line fit_line(const std::vector<double>& x, const std::vector<double>& y) {
+  Line l;
+  l.n = x.size();
+  if (x.size() < 2) return l;
+  Eigen::MatrixXd A(x.size(), 2);
+  Eigen::VectorXd v(x.size());
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    A(Eigen::Index(i), 0) = 1.0;
+    A(Eigen::Index(i), 1) = x[i];
+    v(Eigen::Index(i)) = y[i];
+  }
+  const Eigen::Vector2d c = A.colPivHouseholderQr().solve(v);
+  l.a = c(0);
+  l.b = c(1);
+  l.rms = std::sqrt((A * c - v).squaredNorm() / static_cast<double>(x.size()));
+  return l;
+}
+
+int run_fit(const FitArgs& a) {
+  uwb::io::ReadReport report;
+  const auto files = hy::read_static_tree(a.root, uwb::io::ReadOptions{.lenient = !a.strict}, &report);
+  std::printf("static files: %zu; %s\n", files.size(), report.summary().c_str());
+  struct Fit {
+    Line bias, sigma;
+    std::size_t files = 0, empty = 0, samples = 0;
+  };
+  std::map<bool, Fit> fits;
+  std::printf("\n%-5s %7s %6s %5s %10s %10s\n", "cond", "d_m", "h_m", "n", "bias_m", "sigma_m");
+  for (bool los : {true, false}) {
+    std::vector<double> d, b, s;
+    Fit& f = fits[los];
+    for (const auto& sf : files) {
+      if (sf.los != los) continue;
+      ++f.files;
+      if (static_cast<int>(sf.range_m.size()) < a.min_samples) {
+        ++f.empty;
+        continue;
+      }
+      double sum = 0, sum2 = 0;
+      for (double r : sf.range_m) sum += r;
+      const double n = static_cast<double>(sf.range_m.size());
+      const double mean = sum / n;
+      for (double r : sf.range_m) sum2 += (r - mean) * (r - mean);
+      const double sd = std::sqrt(sum2 / (n - 1));
+      d.push_back(sf.true_distance_m);
+      b.push_back(mean - sf.true_distance_m);
+      s.push_back(sd);
+      f.samples += sf.range_m.size();
+      if (sf.height_m == 1.0)  // one height printed in full; the fit uses all heights
+        std::printf("%-5s %7.1f %6.3f %5zu %10.4f %10.4f\n", los ? "LOS" : "NLOS",
+                    sf.true_distance_m, sf.height_m, sf.range_m.size(), mean - sf.true_distance_m, sd);
+    }
+    f.bias = fit_line(d, b);
+    f.sigma = fit_line(d, s);
+  }
+  std::printf("\nfitted (per-file mean error and sample std vs true distance, all heights):\n");
+  std::printf("%-5s %6s %8s %10s %10s %9s %10s %10s %9s\n", "cond", "files", "samples", "b0_m",
+              "b1", "rms_m", "s0_m", "s1", "rms_m");
+  for (bool los : {true, false}) {
+    const Fit& f = fits[los];
+    std::printf("%-5s %6zu %8zu %10.4f %10.6f %9.4f %10.4f %10.6f %9.4f   (%zu files < %d samples)\n",
+                los ? "LOS" : "NLOS", f.bias.n, f.samples, f.bias.a, f.bias.b, f.bias.rms,
+                f.sigma.a, f.sigma.b, f.sigma.rms, f.empty, a.min_samples);
+  }
+  if (!a.header.empty()) {
+    std::ofstream h(a.header);
+    if (!h) throw std::invalid_argument("--header: cannot write " + a.header);
+    auto emit = [&](const char* name, const Fit& f) {
+      h << "/// " << name << ": " << f.bias.n << " files, " << f.samples << " ranges.\n"
+        << "inline constexpr RangeBias kHanyang" << name << "Bias{" << std::setprecision(6)
+        << f.bias.a << ", " << f.bias.b << "};\n"
+        << "inline constexpr RangeSigma kHanyang" << name << "Sigma{" << f.sigma.a << ", "
+        << f.sigma.b << ", kSigmaFloor_m};\n";
+    };
+    h << "// generated by: uwbkit hanyang fit " << a.root << " --header <this file>\n";
+    emit("Los", fits[true]);
+    emit("Nlos", fits[false]);
+    std::printf("wrote %s\n", a.header.c_str());
+  }
+  return kExitOk;
+}
+
+// ---- registration ---------------------------------------------------------------------------
+
+static Command cmd{
+    "hanyang", "Hanyang outdoor UWB dataset: evaluate, run our pipeline, fit the channel",
+    [](CLI::App& sub, int& exit_code) {
+      sub.require_subcommand(1);
+      auto eval = std::make_shared<EvalArgs>();
+      CLI::App* e = sub.add_subcommand(
+          "eval", "Authors' protocol on their LS.csv/ESKF.csv (or --estimates) vs RMSD_results.txt");
+      e->add_option("cases", eval->cases, "case folders (.../LOS/Trajectory_A/Case_1 ...)")
+          ->required()->check(CLI::ExistingDirectory);
+      e->add_option("--estimates", eval->estimates, "score this timestamp,x,y,z file instead")
+          ->check(CLI::ExistingFile);
+      e->add_flag("--check", eval->check, "exit 1 unless every figure is within 1 mm");
+      e->callback([eval, &exit_code] { exit_code = run_eval(*eval); });
+
+      auto run = std::make_shared<RunArgs>();
+      CLI::App* r = sub.add_subcommand("run", "Ranges-only positioning on dynamic cases, scored "
+                                              "with the authors' protocol");
+      r->add_option("cases", run->cases, "case folders")->required()->check(CLI::ExistingDirectory);
+      r->add_option("--solver", run->solver, "linear, wls, gn, lm or robust")->capture_default_str();
+      r->add_option("--dim", run->dim, "2 or 3")->capture_default_str();
+      r->add_option("--height", run->height,
+                    "known tag height with --dim 2 [m] (negative: planar 2-D)")
+          ->capture_default_str();
+      r->add_option("--channel", run->channel,
+                    "bias/sigma model: los, nlos (channel_defaults.hpp) or none (0.1 m, no bias)")
+          ->capture_default_str();
+      r->add_option("--window", run->window, "epoch window [s]")->capture_default_str();
+      r->add_flag("--gated", run->gated, "temporal gating with the documented defaults");
+      r->add_option("--range-gate", run->range_gate, "range-jump gate [m] (0: off)");
+      r->add_option("--position-gate", run->position_gate, "position-jump gate [m] (0: off)");
+      r->add_option("--max-speed", run->max_speed, "tag top speed for the gates [m/s]")
+          ->capture_default_str();
+      r->add_option("--reopen", run->reopen, "re-open a gate after N rejections")
+          ->capture_default_str();
+      r->add_option("--out", run->out, "write the fixes as timestamp(ns),x,y,z");
+      r->add_option("--errors", run->errors, "write per-fix errors and PDoP (CSV)");
+      r->add_flag("--check", run->check, "exit 1 unless rmse_2d < published LS on every case");
+      r->callback([run, &exit_code] { exit_code = run_run(*run); });
+
+      auto fit = std::make_shared<FitArgs>();
+      CLI::App* f = sub.add_subcommand("fit", "Affine range bias and sigma vs distance from "
+                                              "Static_measurements (LOS and NLOS)");
+      f->add_option("root", fit->root, "the Static_measurements folder")
+          ->required()->check(CLI::ExistingDirectory);
+      f->add_option("--header", fit->header, "write the constants as C++ lines to this file");
+      f->add_option("--min-samples", fit->min_samples, "skip files with fewer ranges")
+          ->capture_default_str();
+      f->add_flag("--strict", fit->strict, "stop at the first malformed row");
+      f->callback([fit, &exit_code] { exit_code = run_fit(*fit); });
+    }};
+
+}  // namespace
+}  // namespace uwbkit

@@ -1,0 +1,277 @@
+// Hanyang dataset reader and the authors' evaluation protocol. Tests on the real data skip with
+// a message when ../shared/data/hanyang is absent; the malformed-row and summary-row tests use
+// files they write themselves.
+#include "uwb/io/hanyang.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "uwb/model/channel_defaults.hpp"
+#include "uwb/solve/epochs.hpp"
+#include "uwb/solve/range_tracker.hpp"
+#include "uwb/solve/track_error.hpp"
+
+namespace fs = std::filesystem;
+using namespace uwb;
+using namespace uwb::io::hanyang;
+
+namespace {
+
+const fs::path kHanyang = fs::path(UWB_DATA_DIR) / "hanyang";
+const fs::path kLos = kHanyang / "Dynamic_measurements" / "LOS";
+
+#define SKIP_WITHOUT_DATA()                                                                \
+  do {                                                                                     \
+    if (!fs::is_directory(kHanyang))                                                       \
+      GTEST_SKIP() << "Hanyang dataset not found at " << kHanyang                          \
+                   << " (expected ../shared/data/hanyang next to the repository)";         \
+  } while (false)
+
+// The 1 mm tolerance of the issue: our protocol must give the authors' figure to 1 mm.
+constexpr double kPublishedTol_m = 1e-3;
+// Tag antenna above the RTK reference point: the authors' script adds 1 m to the truth z
+// before its 3-D error (`estimated_z + 1`), which is how their 3-D figures reproduce.
+constexpr double kAuthorsTruthZOffset_m = 1.0;
+
+struct Scored {
+  double ls_2d, eskf_2d, ls_3d, eskf_3d;
+};
+
+Scored score_published(const DynamicCase& c) {
+  const auto w = protocol_window(c.truth, c.trajectory);
+  EXPECT_TRUE(w.has_value());
+  const auto truth = protocol_truth(c.truth, *w);
+  solve::TrackErrorOptions o;
+  o.truth_z_offset_m = kAuthorsTruthZOffset_m;
+  const auto ls = solve::track_error(truth, in_window(c.ls, *w), o);
+  const auto eskf = solve::track_error(truth, in_window(c.eskf, *w), o);
+  return {ls.stats_2d.rmse, eskf.stats_2d.rmse, ls.stats_3d.rmse, eskf.stats_3d.rmse};
+}
+
+fs::path temp_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("uwb_hanyang_test_" + name);
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+void write(const fs::path& p, const std::string& text) {
+  fs::create_directories(p.parent_path());
+  std::ofstream(p, std::ios::binary) << text;
+}
+
+}  // namespace
+
+TEST(HanyangProtocol, ReproducesPublishedLsRmse2dCase1To1mm) {
+  SKIP_WITHOUT_DATA();
+  const DynamicCase c = read_dynamic_case(kLos / "Trajectory_A" / "Case_1");
+  const auto w = protocol_window(c.truth, c.trajectory);
+  ASSERT_TRUE(w.has_value());
+  const auto err = solve::track_error(protocol_truth(c.truth, *w), in_window(c.ls, *w));
+  // RMSD_results.txt: "LS RMSE_2d: 1.0383547322536963"
+  EXPECT_NEAR(err.stats_2d.rmse, 1.0383547322536963, kPublishedTol_m);
+  EXPECT_EQ(err.stats_2d.n, 1352u);
+}
+
+TEST(HanyangProtocol, ReproducesEveryPublishedFigureOfEveryLosCase) {
+  SKIP_WITHOUT_DATA();
+  for (const char* name : {"Trajectory_A/Case_1", "Trajectory_A/Case_2", "Trajectory_B/Case_3",
+                           "Trajectory_B/Case_4"}) {
+    SCOPED_TRACE(name);
+    const DynamicCase c = read_dynamic_case(kLos / name);
+    const PublishedRmse pub = read_rmsd_results(kLos / name / "RMSD_results.txt");
+    ASSERT_TRUE(pub.ls_2d && pub.eskf_2d && pub.ls_3d && pub.eskf_3d);
+    const Scored s = score_published(c);
+    EXPECT_NEAR(s.ls_2d, *pub.ls_2d, kPublishedTol_m);
+    EXPECT_NEAR(s.eskf_2d, *pub.eskf_2d, kPublishedTol_m);
+    EXPECT_NEAR(s.ls_3d, *pub.ls_3d, kPublishedTol_m);
+    EXPECT_NEAR(s.eskf_3d, *pub.eskf_3d, kPublishedTol_m);
+  }
+}
+
+TEST(HanyangProtocol, WindowRuleOnSyntheticTruth) {
+  std::vector<TruthRecord> tr;
+  auto add = [&](double t, double x, double y) { tr.push_back({t, "tag", x, y, 0.0, {}}); };
+  add(0, 0, 0);
+  add(1, 49.0, 0);     // not yet x > 49.3
+  add(2, 49.5, -4.9);  // start (A)
+  add(3, 30, 4);
+  add(4, 11.9, 3.5);   // end (A)
+  add(5, 11.0, 3.6);
+  const auto w = protocol_window(tr, Trajectory::kA);
+  ASSERT_TRUE(w.has_value());
+  EXPECT_EQ(w->t_start, 2);
+  EXPECT_EQ(w->t_end, 4);
+  EXPECT_FALSE(protocol_window(tr, Trajectory::kB).has_value());
+  tr[3].z = 0.5;  // |z| >= 0.5 is dropped
+  EXPECT_EQ(protocol_truth(tr, *w).size(), 2u);
+}
+
+TEST(HanyangReader, CaseHasFourAnchorsWithPositionsFromTheFiles) {
+  SKIP_WITHOUT_DATA();
+  const DynamicCase c = read_dynamic_case(kLos / "Trajectory_A" / "Case_1");
+  ASSERT_EQ(c.site.anchors.size(), 4u);
+  EXPECT_EQ(c.site.anchors[0].id, "A3");
+  EXPECT_EQ(c.site.anchors[3].id, "A12");
+  EXPECT_EQ(c.site.anchors[3].p_world, Vec3(0.69, 0.87, 0.5));
+  EXPECT_EQ(c.trajectory, Trajectory::kA);
+  EXPECT_EQ(c.ranges.size(), 1917u + 2134u + 2194u + 2160u);
+  for (std::size_t i = 1; i < c.ranges.size(); ++i) ASSERT_LE(c.ranges[i - 1].t, c.ranges[i].t);
+  EXPECT_EQ(c.truth.size(), 1881u);
+  EXPECT_EQ(c.ls.size(), 2235u);  // CRLF line ends handled
+}
+
+TEST(HanyangReader, MalformedRangeRowNamesFileLineAndColumn) {
+  const fs::path p = temp_dir("malformed") / "A3.csv";
+  write(p,
+        "%time,field.stamp,field.id,field.x,field.y,field.z,field.distanceFromTag,field.rssi,field.rssi_fp\n"
+        "1734501485317590607,1734501485317395687,3,2.5775,0.87,1.97,7.30,-79.71,-80.75\n"
+        "1734501485417273454,1734501485416840553,3,2.5775,0.87,1.97,7.3x1,-79.45,-80.72\n");
+  try {
+    read_anchor_file(p);
+    FAIL() << "a malformed range cell must throw";
+  } catch (const io::InputError& e) {
+    EXPECT_EQ(e.file(), p.string());
+    EXPECT_EQ(e.line(), 3u);
+    EXPECT_EQ(e.field(), "field.distanceFromTag");
+    EXPECT_NE(std::string(e.what()).find("7.3x1"), std::string::npos) << e.what();
+  }
+  // Lenient: the bad row is skipped and counted, the good one kept.
+  io::ReadReport rep;
+  const AnchorRanges a = read_anchor_file(p, io::ReadOptions{.lenient = true}, &rep);
+  EXPECT_EQ(a.ranges.size(), 1u);
+  EXPECT_EQ(rep.skipped, 1u);
+}
+
+TEST(HanyangReader, AnchorThatMovesWithinAFileIsRejected) {
+  const fs::path p = temp_dir("moving") / "A5.csv";
+  write(p,
+        "%time,field.stamp,field.id,field.x,field.y,field.z,field.distanceFromTag,field.rssi,field.rssi_fp\n"
+        "1,1,5,2.5,0.8,1.9,7.3,-79,-80\n"
+        "2,2,5,2.6,0.8,1.9,7.3,-79,-80\n");
+  try {
+    read_anchor_file(p);
+    FAIL() << "a moving anchor must throw";
+  } catch (const io::InputError& e) {
+    EXPECT_EQ(e.line(), 3u);
+    EXPECT_EQ(e.field(), "field.x");
+  }
+}
+
+TEST(HanyangReader, TruncatedRowMissingColumnNamesTheColumn) {
+  const fs::path p = temp_dir("short") / "trajectory.csv";
+  write(p, "timestamp,x,y,z,heading_degrees\n1.7e18,1,2,0,0\n1.8e18,1,2\n");
+  try {
+    read_trajectory(p);
+    FAIL() << "a short row must throw";
+  } catch (const io::InputError& e) {
+    EXPECT_EQ(e.line(), 3u);
+    EXPECT_EQ(e.field(), "z");
+  }
+}
+
+namespace {
+const char* kStaticHeader =
+    "timestamp,Transmission #,Reception #,maxNoise,Distance,Channel,FirstPathAmp1,FirstPathAmp2,"
+    "FirstPathAmp3,Max Growth CIR,Rx Preamble Count,Standard Noise,RSSI(dBm),RSSI_fp(dBm),rtd_init,"
+    "rtd_resp,resp_rx_ts,poll_tx_ts,resp_tx_ts,poll_rx_ts,anchor_id\r\n";
+std::string static_row(double d) {
+  return "1723714442.1,6642,6640,1236.0," + std::to_string(d) +
+         ",5.0,14808.0,14198.0,9559.0,6759,230.0,48.0,-79.5,-81.03,72110257.0,72105904.0,"
+         "-1482294179.0,-1554404436.0,-1156469637.0,-1228575541.0,12.0\r\n";
+}
+}  // namespace
+
+TEST(HanyangStatic, StopsAtSummaryRowsAndTakesTruthFromThePath) {
+  const fs::path p = temp_dir("static") / "LOS" / "height_62.5cm" / "10m.csv";
+  write(p, std::string(kStaticHeader) + static_row(10.05) + static_row(10.07) + static_row(10.09) +
+               "Distance Mean,10.07\r\nDistance Std,0.0163\r\nRSSI(dBm) Mean,-79.5\r\n"
+               "RSSI(dBm) Std,0.0\r\nRSSI_fp(dBm) Mean,-81.03\r\nRSSI_fp(dBm) Std,0.0\r\n");
+  const StaticFile f = read_static_file(p);
+  ASSERT_EQ(f.range_m.size(), 3u);
+  EXPECT_DOUBLE_EQ(f.range_m[2], 10.09);
+  EXPECT_TRUE(f.had_summary);
+  EXPECT_DOUBLE_EQ(*f.summary_mean_m, 10.07);
+  EXPECT_DOUBLE_EQ(*f.summary_std_m, 0.0163);
+  EXPECT_TRUE(f.los);
+  EXPECT_DOUBLE_EQ(f.height_m, 0.625);
+  EXPECT_DOUBLE_EQ(f.true_distance_m, 10.0);
+}
+
+TEST(HanyangStatic, CorruptAnchorCellIsAnErrorStrictAndCountedLenient) {
+  const fs::path p = temp_dir("static_bad") / "NLOS" / "height_100.0cm" / "46m.csv";
+  std::string bad = static_row(46.3);
+  bad.replace(bad.rfind("12.0"), 4, "12anchor_id: 12");
+  write(p, std::string(kStaticHeader) + static_row(46.2) + bad + "Distance Mean,46.2\r\n");
+  try {
+    read_static_file(p);
+    FAIL() << "corrupt anchor_id must throw";
+  } catch (const io::InputError& e) {
+    EXPECT_EQ(e.line(), 3u);
+    EXPECT_EQ(e.field(), "anchor_id");
+  }
+  io::ReadReport rep;
+  const StaticFile f = read_static_file(p, io::ReadOptions{.lenient = true}, &rep);
+  EXPECT_EQ(f.range_m.size(), 1u);
+  EXPECT_EQ(rep.skipped, 1u);
+  EXPECT_FALSE(f.los);
+}
+
+TEST(HanyangStatic, RealFileMeanMatchesItsOwnSummaryRow) {
+  SKIP_WITHOUT_DATA();
+  const StaticFile f =
+      read_static_file(kHanyang / "Static_measurements" / "LOS" / "height_100.0cm" / "10m.csv");
+  ASSERT_TRUE(f.had_summary);
+  ASSERT_GT(f.range_m.size(), 50u);
+  double sum = 0;
+  for (double r : f.range_m) sum += r;
+  EXPECT_NEAR(sum / static_cast<double>(f.range_m.size()), *f.summary_mean_m, 1e-9);
+}
+
+// Regression: our ranges-only pipeline with the documented gating (the wiring of
+// `uwbkit hanyang run --gated`: 0.1 s epochs, latest range per anchor, LOS channel model, 2-D
+// with the tag height known, Gauss-Newton, range-jump + position-jump gates) must beat the
+// authors' published LS 2-D RMSE on every LOS case, scored with their protocol.
+TEST(HanyangPipeline, GatedRangesOnlyBeatsPublishedLsOnEveryLosCase) {
+  SKIP_WITHOUT_DATA();
+  solve::RangeTrackerOptions t;
+  t.solve.dim = 2;
+  t.solve.known_height_m = kTagAntennaHeight_m;
+  t.bias = model::kHanyangLosBias;
+  t.sigma = model::kHanyangLosSigma;
+  t.range_jump_m = kRangeJumpGate_m;
+  t.position_jump_m = kPositionJumpGate_m;
+  t.max_speed_mps = kMaxWalkSpeed_mps;
+  t.reopen_after = kGateReopenAfter;
+  for (const char* name : {"Trajectory_A/Case_1", "Trajectory_A/Case_2", "Trajectory_B/Case_3",
+                           "Trajectory_B/Case_4"}) {
+    SCOPED_TRACE(name);
+    const DynamicCase c = read_dynamic_case(kLos / name);
+    const PublishedRmse pub = read_rmsd_results(kLos / name / "RMSD_results.txt");
+    ASSERT_TRUE(pub.ls_2d.has_value());
+    solve::EpochOptions eo;
+    eo.window_s = kEpochWindow_s;
+    eo.latest_per_anchor = true;
+    solve::RangeTracker tracker(c.site, t);
+    std::vector<PositionRecord> est;
+    std::vector<RangeRecord> buf;
+    for (const auto& e : solve::group_epochs<RangeRecord>(c.ranges, eo)) {
+      buf.clear();
+      for (std::size_t i : e.indices) buf.push_back(c.ranges[i]);
+      if (auto fix = tracker.push(e.t, buf)) est.push_back(fix->position);
+    }
+    const auto w = protocol_window(c.truth, c.trajectory);
+    ASSERT_TRUE(w.has_value());
+    const auto err = solve::track_error(protocol_truth(c.truth, *w), in_window(est, *w));
+    // At least 70 % of the in-window epochs must give a scored fix (no winning by silence).
+    std::size_t epochs_in = 0;
+    for (const auto& e : solve::group_epochs<RangeRecord>(c.ranges, eo))
+      epochs_in += (e.t >= w->t_start && e.t <= w->t_end) ? 1 : 0;
+    EXPECT_GE(static_cast<double>(err.stats_2d.n), 0.7 * static_cast<double>(epochs_in));
+    EXPECT_LT(err.stats_2d.rmse, *pub.ls_2d) << "ours " << err.stats_2d.rmse << " m vs LS "
+                                             << *pub.ls_2d << " m";
+  }
+}
