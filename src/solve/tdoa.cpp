@@ -47,6 +47,8 @@ constexpr double kSymmetryTolerance = 1e-9;
 constexpr double kMinWeightRange_m = 1e-3;
 /// Marquardt scaling floor, relative to the largest diagonal entry of the normal matrix.
 constexpr double kDiagonalFloor = 1e-9;
+/// Chan's weight B = diag(rho_i) is unknown at first: pass 1 uses B = I, pass 2 the estimate.
+constexpr int kLinearPasses = 2;
 /// Damping beyond which no descent direction is left: the iterate is a minimum to rounding.
 constexpr double kMaxLambda = 1e12;
 
@@ -165,7 +167,7 @@ double whitened_cost(const Prepared& pr, const TdoaProblem& prob, const VecX& x,
 
 /// The closed-form first solution (see the file comment). On kOk, x holds the estimate.
 SolveStatus linear_impl(const Prepared& pr, const TdoaProblem& prob, const Options& opts,
-                        VecX& x) {
+                        VecX& x, int passes) {
   const int n = pr.n;
   const int na = static_cast<int>(pr.A.size());
   const int m = static_cast<int>(prob.pairs.size());
@@ -240,7 +242,7 @@ SolveStatus linear_impl(const Prepared& pr, const TdoaProblem& prob, const Optio
   };
 
   VecX bscale = VecX::Ones(K);
-  for (int pass = 0; pass < 2; ++pass) {
+  for (int pass = 0; pass < passes; ++pass) {
     MatX W1 = Nd;  // (B C_delta B)^-1 = B^-1 C_delta^-1 B^-1
     for (int i = 0; i < K; ++i)
       for (int j = 0; j < K; ++j) W1(i, j) /= bscale(i) * bscale(j);
@@ -464,7 +466,7 @@ Result solve_tdoa_linear(const TdoaProblem& problem, const Options& opts) {
     return res;
   }
   VecX x = pr.centroid.head(pr.n);
-  const SolveStatus st = linear_impl(pr, problem, opts, x);
+  const SolveStatus st = linear_impl(pr, problem, opts, x, kLinearPasses);
   finish(pr, problem, opts, x, st, res);
   res.iterations = 0;
   return res;
@@ -489,7 +491,7 @@ Result solve_tdoa(const TdoaProblem& problem, const Options& opts, const Vec3* i
   } else {
     // A degenerate closed form (e.g. too few anchors in one connected set of pairs) still
     // leaves the iteration from the centroid, which reports its own status.
-    linear_impl(pr, problem, opts, x);
+    linear_impl(pr, problem, opts, x, 1);  // a start only: the weight refresh is not needed
   }
   if ((to_point(pr, x) - pr.centroid).norm() > opts.max_distance_m) {
     finish(pr, problem, opts, pr.centroid.head(pr.n), SolveStatus::kDiverged, res);
