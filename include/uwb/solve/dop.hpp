@@ -20,7 +20,9 @@ struct Dop {
 };
 
 /// Ranging DoP at `p_world` for anchors (rows of P are the unit vectors of eq. (3.9)).
-/// `opts.dim` and `opts.known_height_m` select the unknowns as the solvers do.
+/// `opts.dim` and `opts.known_height_m` select the unknowns as the solvers do; with a known height
+/// the fixed z is `p_world.z()` (known_height_m only selects the mode). An anchor exactly at the
+/// point contributes a zero row (its unit vector is undefined), as in model::TwrRange.
 Dop range_dop(const std::vector<Vec3>& anchors, const Vec3& p_world, const Options& opts = {});
 
 /// TDoA DoP at `p_world` (all anchors heard; clock bias as the 4th unknown, eq. (3.7)).
