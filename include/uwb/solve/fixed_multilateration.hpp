@@ -389,7 +389,10 @@ class FixedMultilateration {
       const VecD d = a_.row(i).transpose() - centroid_;
       S.noalias() += d * d.transpose();
     }
-    Eigen::SelfAdjointEigenSolver<MatD> es(S);  // fixed size: no allocation
+    // Closed form for 2x2 / 3x3 (no allocation; the iterative path trips GCC 12's
+    // -Wmaybe-uninitialized inside Eigen for 2x2). Accurate enough for a start point.
+    Eigen::SelfAdjointEigenSolver<MatD> es;
+    es.computeDirect(S);
     if (es.info() != Eigen::Success) return false;
     const VecD ev = es.eigenvalues();  // ascending
     if (!(ev(1) > rcond_min_ * ev(Dim - 1))) return false;  // no line/plane (collinear in 3-D)
