@@ -29,10 +29,12 @@ struct ObjectLines {
   std::map<std::string, std::size_t, std::less<>> key_lines;
 };
 
-/// Parses `text` whose first line is `first_line` of `file`. If `objects` is given, appends
-/// the objects of depth <= 2 in document order.
+/// Parses `text` whose first line is `first_line` of `file`. With `multiline`, errors name the
+/// line the lexer is on; without, `text` is one record line and every error names first_line
+/// (even if the text holds a raw newline). If `objects` is given, appends the objects of
+/// depth <= 2 in document order.
 json parse_json(std::string_view text, std::string_view file, std::size_t first_line,
-                std::vector<ObjectLines>* objects = nullptr);
+                bool multiline, std::vector<ObjectLines>* objects = nullptr);
 
 /// `"..."` with JSON escapes.
 void append_json_string(std::string& out, std::string_view s);

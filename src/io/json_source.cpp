@@ -76,8 +76,10 @@ std::string got(const json& v) {
 }  // namespace
 
 json parse_json(std::string_view text, std::string_view file, std::size_t first_line,
-                std::vector<ObjectLines>* objects) {
+                bool multiline, std::vector<ObjectLines>* objects) {
   std::size_t newlines = 0;
+  std::size_t ignored_newlines = 0;
+  std::size_t& counted = multiline ? newlines : ignored_newlines;
   // keys[d]: the keys seen so far in the open object whose keys arrive at callback depth d.
   std::vector<std::vector<std::pair<std::string, std::size_t>>> keys(kMaxDepth + 2);
   std::array<std::size_t, 3> open{};  // index in *objects of the open object at depth 0..2
@@ -118,12 +120,13 @@ json parse_json(std::string_view text, std::string_view file, std::size_t first_
     return true;
   };
   try {
-    return json::parse(LineCountingIter{text.data(), &newlines},
-                       LineCountingIter{text.data() + text.size(), &newlines}, cb);
+    return json::parse(LineCountingIter{text.data(), &counted},
+                       LineCountingIter{text.data() + text.size(), &counted}, cb);
   } catch (const json::parse_error& e) {
     const std::size_t at = std::min<std::size_t>(e.byte, text.size());
     const std::size_t line =
-        first_line + static_cast<std::size_t>(std::count(text.begin(), text.begin() + at, '\n'));
+        first_line +
+        (multiline ? static_cast<std::size_t>(std::count(text.begin(), text.begin() + at, '\n')) : 0);
     if (auto key = key_before_token(text, is_nonfinite_word))
       fail(file, line, *key, "must be finite (NaN and Infinity are not JSON numbers)",
            "non-finite");

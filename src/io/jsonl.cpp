@@ -71,7 +71,7 @@ struct JsonSink {
 }  // namespace
 
 Record parse_jsonl_line(std::string_view text, std::string_view file, std::size_t line_no) {
-  const json j = detail::parse_json(text, file, line_no);
+  const json j = detail::parse_json(text, file, line_no, false);
   if (!j.is_object()) fail(file, line_no, "", "a record must be a JSON object", "wrong-type");
   const auto t = j.find("type");
   if (t == j.end()) fail(file, line_no, "type", std::string(detail::kMissing), "missing-field");

@@ -29,7 +29,7 @@ std::size_t key_line(const detail::ObjectLines* o, std::string_view key, std::si
 
 Site parse_site(std::string_view json_text, std::string_view file) {
   std::vector<detail::ObjectLines> objects;
-  const json j = detail::parse_json(json_text, file, 1, &objects);
+  const json j = detail::parse_json(json_text, file, 1, true, &objects);
   if (!j.is_object())
     fail(file, 1, "", "a site file must be a JSON object {\"anchors\": [...]}", "wrong-type");
   const detail::ObjectLines* top = &objects.front();
