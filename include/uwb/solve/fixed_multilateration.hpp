@@ -118,6 +118,23 @@ double rcond_inverse(const Mat& m, Mat& inv) {
   return std::isfinite(rc) ? rc : 0.0;
 }
 
+/// Inverse of a small symmetric matrix for an iteration step, with a cheap degeneracy guard
+/// instead of the exact rcond (used once at the solution): det / (trace / D)^D, which is below
+/// D^D * lambda_min / lambda_max for an SPD matrix, must reach `rcond_min`. False when the guard
+/// fails or the matrix is not positive definite.
+template <class Mat>
+bool spd_inverse_guarded(const Mat& m, double rcond_min, Mat& inv) {
+  constexpr int D = Mat::RowsAtCompileTime;
+  const double det = m.determinant();
+  const double t = m.trace() / D;
+  if (!(t > 0) || !(det > 0)) return false;
+  double tp = t;
+  for (int k = 1; k < D; ++k) tp *= t;
+  if (!(det >= rcond_min * tp)) return false;
+  inv = m.inverse();
+  return inv.allFinite();
+}
+
 /// Exact variance of rho^2 for rho = rhobar + N(0, s^2): 4 rhobar^2 s^2 + 2 s^4.
 inline double var_sq_range(double rhobar2, double s) {
   const double s2 = s * s;
@@ -183,6 +200,12 @@ class FixedMultilateration {
       distinct += seen ? 0 : 1;
     }
     distinct_ = distinct;
+    ref_.resize(n);
+    m_r_ = 0;
+    for (int i = 0; i < n_; ++i) {
+      ref_(i) = coincident(i, 0) ? 1.0 : 0.0;
+      m_r_ += ref_(i) > 0 ? 1 : 0;
+    }
     if (distinct_ < Dim + 1) return SolveStatus::kTooFewMeasurements;
     return SolveStatus::kOk;
   }
@@ -251,7 +274,7 @@ class FixedMultilateration {
       const double e = range_(i) - r;
       cost += wi * e * e;
       if (r > 0) {  // zero Jacobian row with the tag exactly on the anchor
-        const VecD J = d / r;
+        const VecD J = d * (1.0 / r);
         H.noalias() += (wi * J) * J.transpose();
         g.noalias() += (wi * e) * J;
       }
@@ -269,6 +292,8 @@ class FixedMultilateration {
   }
 
  private:
+  bool is_ref(int i) const { return ref_(i) > 0; }
+
   bool coincident(int i, int j) const {
     return (a_.row(i) - a_.row(j)).cwiseAbs().maxCoeff() <= kCoincidentAnchor_m;
   }
@@ -298,7 +323,7 @@ class FixedMultilateration {
     double qbar = 0;
     int m_r = 0;
     for (int i = 0; i < n_; ++i)
-      if (coincident(i, 0)) {
+      if (is_ref(i)) {
         qbar += q(i);
         ++m_r;
       }
@@ -307,7 +332,7 @@ class FixedMultilateration {
     MatD M = MatD::Zero();
     VecD rhs = VecD::Zero();
     for (int i = 0; i < n_; ++i) {
-      if (coincident(i, 0)) continue;
+      if (is_ref(i)) continue;
       const VecD b = a_.row(i).transpose() - ar;
       const VecD Ai = 2.0 * b;
       const double ci = b.squaredNorm() - q(i) + qbar;
@@ -327,7 +352,7 @@ class FixedMultilateration {
         const VecD* at = pass == 0 ? nullptr : &p_est;
         double v = 0;
         for (int i = 0; i < n_; ++i)
-          if (coincident(i, 0)) v += var_q(i, at);
+          if (is_ref(i)) v += var_q(i, at);
         v /= double(m_r) * m_r;
         // A^T N^-1 A and A^T N^-1 c with N = D + v 1 1^T (Sherman-Morrison).
         MatD AtDA = MatD::Zero();
@@ -335,7 +360,7 @@ class FixedMultilateration {
         VecD s = VecD::Zero();
         double sc = 0, sd = 0;
         for (int i = 0; i < n_; ++i) {
-          if (coincident(i, 0)) continue;
+          if (is_ref(i)) continue;
           const VecD b = a_.row(i).transpose() - ar;
           const VecD Ai = 2.0 * b;
           const double ci = b.squaredNorm() - q(i) + qbar;
@@ -360,12 +385,12 @@ class FixedMultilateration {
       const VecD p_est = x + ar;
       double v = 0;
       for (int i = 0; i < n_; ++i)
-        if (coincident(i, 0)) v += var_q(i, &p_est);
+        if (is_ref(i)) v += var_q(i, &p_est);
       v /= double(m_r) * m_r;
       MatD AtNA = MatD::Zero();
       VecD t = VecD::Zero();
       for (int i = 0; i < n_; ++i) {
-        if (coincident(i, 0)) continue;
+        if (is_ref(i)) continue;
         const VecD Ai = 2.0 * (a_.row(i).transpose() - ar);
         AtNA.noalias() += (var_q(i, &p_est) * Ai) * Ai.transpose();
         t += Ai;
@@ -404,7 +429,7 @@ class FixedMultilateration {
     double qbar = 0;
     int m_r = 0;
     for (int i = 0; i < n_; ++i)
-      if (coincident(i, 0)) {
+      if (is_ref(i)) {
         qbar += q(i);
         ++m_r;
       }
@@ -412,7 +437,7 @@ class FixedMultilateration {
     MatK M = MatK::Zero();
     VecK rhs = VecK::Zero();
     for (int i = 0; i < n_; ++i) {
-      if (coincident(i, 0)) continue;
+      if (is_ref(i)) continue;
       const VecK b = B.transpose() * (a_.row(i).transpose() - centroid_) - u0;
       M.noalias() += (2.0 * b) * (2.0 * b).transpose();
       rhs.noalias() += (b.squaredNorm() - q(i) + qbar) * (2.0 * b);
@@ -478,7 +503,7 @@ class FixedMultilateration {
       out.iterations = it;
       MatD Hd = H;
       if (lm) Hd.diagonal() *= (1.0 + lambda);
-      if (detail::rcond_inverse(Hd, Hinv) < rcond_min_) {
+      if (!detail::spd_inverse_guarded(Hd, rcond_min_, Hinv)) {
         out.p = p;
         out.status = SolveStatus::kDegenerateGeometry;
         break;
@@ -525,7 +550,8 @@ class FixedMultilateration {
   }
 
   AnchorMat a_;
-  VecN range_, sigma_, dz2_, w_;
+  VecN range_, sigma_, dz2_, w_, ref_;
+  int m_r_ = 0;
   VecD centroid_ = VecD::Zero();
   int n_ = 0, distinct_ = 0;
   int max_iterations_ = 20;
