@@ -302,6 +302,7 @@ std::vector<Record> read_csv(std::istream& in, std::string_view file, std::strin
   std::string line;
   while (std::getline(in, line)) {
     ++rep.lines;
+    if (!line.empty() && line.back() == '\r') line.pop_back();  // CRLF files
     if (trim(line).empty()) continue;
     if (!header) {  // header errors are fatal even when lenient: no row could be read
       header = parse_header(line, file, rep.lines, index);

@@ -73,6 +73,13 @@ TEST(Csv, ColumnsInAnyOrderOptionalColumnsMayBeAbsentSpacesTrimmed) {
   EXPECT_FALSE(r.sigma_m);
 }
 
+TEST(Csv, CrlfLineEndsAfterAQuotedCell) {
+  const auto recs = read_text("t,tag,anchor,range_m\r\n0,T,\"A,0\",1\r\n0,T,A,\"2\"\r\n", "range");
+  ASSERT_EQ(recs.size(), 2u);
+  EXPECT_EQ(std::get<RangeRecord>(recs[0]).anchor, "A,0");
+  EXPECT_EQ(std::get<RangeRecord>(recs[1]).range_m, 2.0);
+}
+
 TEST(Csv, TypeComesFromTheFileNameWhenNotGiven) {
   const std::string text = "t,id,x,y,z\n0,T,1,2,3\n";
   EXPECT_EQ(read_text(text, "", {}, nullptr, "walk.truth.csv").at(0).index(), 6u);
