@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Writes the small example shipped in data/examples/ (used by `make demo` and CLI tests).
 
-A 12 m x 8 m room with five anchors, one tag walking an ellipse at 1.2 m height for 20 s,
+A 12 m x 8 m room with six anchors, one tag walking an ellipse at 1.2 m height for 20 s,
 ranges to every anchor at 5 Hz with sigma 0.08 m, and a +1.5 m NLoS bias on anchor A3 for
 t in [8, 11) s, so the robust solver has something to do. Deterministic: seed 20261214.
 Usage: python3 scripts/make_example.py [OUT_DIR]
@@ -17,13 +17,16 @@ out = Path(sys.argv[1] if len(sys.argv) > 1 else Path(__file__).resolve().parent
 out.mkdir(parents=True, exist_ok=True)
 rng = random.Random(SEED)
 
-anchors = [
+anchors = [  # corners at alternating heights, so z is well determined
     {"id": "A0", "x": 0.0, "y": 0.0, "z": 2.6},
-    {"id": "A1", "x": 12.0, "y": 0.0, "z": 2.4},
+    {"id": "A1", "x": 12.0, "y": 0.0, "z": 0.4},
     {"id": "A2", "x": 12.0, "y": 8.0, "z": 2.6},
-    {"id": "A3", "x": 0.0, "y": 8.0, "z": 2.4},
-    {"id": "A4", "x": 6.0, "y": 4.0, "z": 0.3},
+    {"id": "A3", "x": 0.0, "y": 8.0, "z": 0.5},
+    {"id": "A4", "x": 6.0, "y": 4.0, "z": 2.9},
+    {"id": "A5", "x": 6.0, "y": -1.0, "z": 1.5},
 ]
+for a in anchors:
+    a["sigma_m"] = 0.08  # the site declares its ranging noise; locate uses it as the sigma
 (out / "site.json").write_text(json.dumps({"anchors": anchors}, indent=2) + "\n")
 
 sigma = 0.08
@@ -39,8 +42,9 @@ for k in range(100):  # 20 s at 5 Hz
         if a["id"] == "A3" and 8.0 <= t < 11.0:
             r += 1.5
         lines.append({"type": "range", "t": t, "tag": "T1", "anchor": a["id"], "range_m": round(r, 4)})
-    w = 2 * math.pi * (t0 + 0.008) / 20.0
-    truth.append({"type": "truth", "t": round(t0 + 0.008, 6), "id": "T1",
+    tm = t0 + 0.002 * (len(anchors) - 1)  # the epoch mean time of the polls above
+    w = 2 * math.pi * tm / 20.0
+    truth.append({"type": "truth", "t": round(tm, 6), "id": "T1",
                   "x": round(6.0 + 4.0 * math.cos(w), 6), "y": round(4.0 + 2.5 * math.sin(w), 6), "z": 1.2})
 
 with open(out / "ranges.jsonl", "w") as f:

@@ -1,4 +1,4 @@
-// `uwbkit demo`: the shipped example (data/examples: five anchors, one tag walking an ellipse,
+// `uwbkit demo`: the shipped example (data/examples: six anchors, one tag walking an ellipse,
 // anchor A3 in NLoS for 3 s) located with Gauss-Newton and with the robust solver; prints every
 // fix with its 1-sigma uncertainty and its error against the truth records, then a summary.
 // The DTDoA system will take over this command when it lands (DESIGN.md, "The main job").

@@ -3,6 +3,7 @@
 // status rules of the plain solvers carry over.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -178,6 +179,42 @@ TEST(Loss, WeightsAreDerivativesOverU) {
       EXPECT_NEAR(loss_weight(loss, u, k), d / u, 1e-6) << static_cast<int>(loss) << " " << u;
     }
     EXPECT_EQ(loss_weight(loss, 0.0, 1.0), 1.0);
+  }
+}
+
+
+// Two epochs of the shipped example (data/examples: anchor A3 in NLoS, +1.5 m, sigma 0.08 m)
+// that defeated IRLS + gating from the biased start: the five good ranges have a second
+// minimum mirrored through the nearly planar array (at t = 8.21 it even fits them better than
+// the true one) in which A3 appears too SHORT. The robust solve must reject A3 and land on the
+// true-side minimum of the five others: the oracle is Gauss-Newton on those five from truth.
+TEST(RobustRegression, MirrorBasinOfTheExample) {
+  const std::vector<Vec3> anchors = {{0, 0, 2.6}, {12, 0, 0.4}, {12, 8, 2.6},
+                                     {0, 8, 0.5}, {6, 4, 2.9}, {6, -1, 1.5}};
+  struct Case {
+    std::array<double, 6> ranges;
+    Vec3 truth;
+  };
+  const Case cases[] = {
+      {{6.1947, 10.9247, 9.826, 5.3071, 3.8622, 7.1846}, {2.615972, 5.332929, 1.2}},
+      {{4.1998, 10.4351, 11.0202, 6.6603, 4.2189, 5.8825}, {2.128812, 3.370671, 1.2}},
+  };
+  for (const auto& c : cases) {
+    std::vector<RangeObs> obs, good;
+    for (std::size_t i = 0; i < 6; ++i) {
+      obs.push_back({anchors[i], c.ranges[i], 0.08});
+      if (i != 3) good.push_back(obs.back());
+    }
+    const Result gn = solve_gauss_newton(obs);
+    const Result oracle = solve_gauss_newton(good, {}, &c.truth);
+    const Result r = solve_robust(obs);
+    SCOPED_TRACE(::testing::Message() << "truth " << c.truth.transpose());
+    EXPECT_GT((gn.p_world - c.truth).norm(), 2.0) << "the case no longer needs the robust solver";
+    ASSERT_EQ(oracle.status, SolveStatus::kOk);
+    EXPECT_LT((r.p_world - oracle.p_world).norm(), 1e-6) << "robust at " << r.p_world.transpose();
+    EXPECT_EQ(r.status, SolveStatus::kOk);
+    ASSERT_EQ(r.rejected.size(), 1u);
+    EXPECT_EQ(r.rejected[0], 3);
   }
 }
 

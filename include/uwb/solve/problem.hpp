@@ -69,6 +69,9 @@ struct RobustOptions {
                                  ///< residual against the current estimate falls below this
   int max_irls_iterations = 30;  ///< IRLS outer iterations
   int max_rejected = -1;         ///< at most this many rejections (-1: keep one redundant)
+  bool prefer_positive_outliers = true;  ///< ranges: when choosing what to reject, prefer
+                                         ///< explanations where the outlier is too long
+                                         ///< (NLoS/multipath lengthen UWB ranges)
 
   std::string validate() const;
 };
