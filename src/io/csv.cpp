@@ -303,6 +303,7 @@ std::vector<Record> read_csv(std::istream& in, std::string_view file, std::strin
   while (std::getline(in, line)) {
     ++rep.lines;
     if (!line.empty() && line.back() == '\r') line.pop_back();  // CRLF files
+    if (rep.lines == 1 && line.starts_with("\xEF\xBB\xBF")) line.erase(0, 3);  // UTF-8 BOM
     if (trim(line).empty()) continue;
     if (!header) {  // header errors are fatal even when lenient: no row could be read
       header = parse_header(line, file, rep.lines, index);

@@ -80,6 +80,10 @@ TEST(Csv, CrlfLineEndsAfterAQuotedCell) {
   EXPECT_EQ(std::get<RangeRecord>(recs[1]).range_m, 2.0);
 }
 
+TEST(Csv, Utf8ByteOrderMarkBeforeTheHeaderIsIgnored) {
+  EXPECT_EQ(read_text("\xEF\xBB\xBFt,id,x,y,z\n0,T,1,2,3\n", "truth").size(), 1u);
+}
+
 TEST(Csv, TypeComesFromTheFileNameWhenNotGiven) {
   const std::string text = "t,id,x,y,z\n0,T,1,2,3\n";
   EXPECT_EQ(read_text(text, "", {}, nullptr, "walk.truth.csv").at(0).index(), 6u);
