@@ -83,17 +83,24 @@ def main():
     anchors, truth, ranges = make_problems(args.n, args.anchors, args.sigma, rng)
     crlb = crlb_trace(anchors, truth, args.sigma)
 
+    rates, results = {}, {}
     with tempfile.TemporaryDirectory() as tmp:
-        src, dst = os.path.join(tmp, "problems.txt"), os.path.join(tmp, "estimates.txt")
+        src = os.path.join(tmp, "problems.txt")
         with open(src, "w") as f:
             f.write(f"{args.n} {args.anchors}\n")
             for a, r in zip(anchors, ranges):
                 f.write(" ".join([repr(args.sigma)] + [repr(v) for v in a.ravel()] + [repr(v) for v in r]) + "\n")
-        run = subprocess.run([args.batch, src, dst, "--min-seconds", "2"], check=True, capture_output=True, text=True)
-        print(run.stdout.strip())
-        rate_uwb = float(run.stdout.split(" solves/s")[0].rsplit(" ", 1)[1])
-        est_uwb = np.loadtxt(dst, usecols=(0, 1, 2))
-        status = np.loadtxt(dst, usecols=3, dtype=str)
+        for path in ("span", "fixed"):
+            dst = os.path.join(tmp, f"estimates_{path}.txt")
+            run = subprocess.run([args.batch, src, dst, "--min-seconds", "2", "--path", path],
+                                 check=True, capture_output=True, text=True)
+            print(run.stdout.strip())
+            rates[path] = float(run.stdout.split(" solves/s")[0].rsplit(" ", 1)[1])
+            results[path] = (np.loadtxt(dst, usecols=(0, 1, 2)), np.loadtxt(dst, usecols=3, dtype=str))
+    est_uwb, status = results["span"]
+    if np.max(np.abs(results["fixed"][0] - est_uwb)) > 1e-12:
+        sys.exit("compare_scipy: the fixed and span paths disagree")
+    rate_uwb = rates["span"]
 
     ns = min(args.scipy_n, args.n)
     t0 = time.perf_counter()
@@ -109,7 +116,8 @@ def main():
     print(f"uwbkit: {ok.sum()}/{args.n} ok; mean squared error / CRLB trace = {mse_uwb:.4f}")
     print(f"scipy:  mean squared error / CRLB trace = {mse_sp:.4f}")
     print(f"largest distance between the two estimates on the shared problems: {agree:.2e} m")
-    print(f"rate ratio uwbkit / scipy = {rate_uwb / rate_sp:.0f}x")
+    print(f"rate ratio uwbkit / scipy = {rate_uwb / rate_sp:.0f}x (solve_gauss_newton, Result out); "
+          f"{rates['fixed'] / rate_sp:.0f}x (FixedMultilateration, allocation-free)")
 
 
 if __name__ == "__main__":

@@ -49,6 +49,12 @@
 /// or solution whose normal matrix has rcond below degenerate_rcond is kDegenerateGeometry (the
 /// tag in the anchors' plane), otherwise the solution stands.
 ///
+/// Steps. Gauss-Newton uses the exact Hessian of the cost (J^T W J minus the residual
+/// curvature sum w_i e_i (I - J_i J_i^T) / r_i) whenever it is positive definite, and the
+/// Gauss-Newton matrix J^T W J otherwise: near the solution this is Newton's method, which
+/// converges quadratically where plain GN crawls (the weak vertical direction of a flat array
+/// needed up to 20+ GN steps at sigma 0.1 m). Levenberg-Marquardt keeps J^T W J with damping.
+///
 /// Iterations. Converged (kOk) when a step is shorter than Options::step_tolerance_m; after
 /// Options::max_iterations steps without that, kMaxIterations with the last iterate. An iterate
 /// (or start) farther than Options::max_distance_m from the anchors' centroid is kDiverged. At
@@ -98,6 +104,16 @@ struct FixedSolution {
 
 namespace detail {
 
+/// True when every coefficient is finite. A plain loop: Eigen's allFinite() goes through
+/// recursive unrollers that GCC leaves as calls in this hot path.
+template <class M>
+inline bool all_finite(const M& m) {
+  const double* d = m.data();
+  bool ok = true;
+  for (Eigen::Index i = 0; i < m.size(); ++i) ok &= std::isfinite(d[i]);
+  return ok;
+}
+
 /// Reciprocal 1-norm condition number of a small SPD matrix, with its inverse (closed form for
 /// fixed 2x2 / 3x3). Returns 0 when singular or non-finite.
 template <class Mat>
@@ -108,7 +124,7 @@ double rcond_inverse(const Mat& m, Mat& inv) {
     return 0;
   }
   inv = m.inverse();
-  if (!inv.allFinite()) {
+  if (!all_finite(inv)) {
     inv.setZero();
     return 0;
   }
@@ -132,7 +148,7 @@ bool spd_inverse_guarded(const Mat& m, double rcond_min, Mat& inv) {
   for (int k = 1; k < D; ++k) tp *= t;
   if (!(det >= rcond_min * tp)) return false;
   inv = m.inverse();
-  return inv.allFinite();
+  return all_finite(inv);
 }
 
 /// Exact variance of rho^2 for rho = rhobar + N(0, s^2): 4 rhobar^2 s^2 + 2 s^4.
@@ -174,17 +190,19 @@ class FixedMultilateration {
     a_.resize(n, Dim);
     range_.resize(n);
     sigma_.resize(n);
+    inv_var_.resize(n);
     dz2_.resize(n);
     w_.resize(n);
     centroid_.setZero();
     for (Eigen::Index i = 0; i < n; ++i) {
       const RangeObs& o = obs[static_cast<std::size_t>(i)];
-      if (!o.anchor.allFinite() || !std::isfinite(o.range_m) || !std::isfinite(o.sigma_m) ||
+      if (!detail::all_finite(o.anchor) || !std::isfinite(o.range_m) || !std::isfinite(o.sigma_m) ||
           !(o.sigma_m > 0))
         return SolveStatus::kInvalidInput;
       a_.row(i) = o.anchor.template head<Dim>().transpose();
       range_(i) = o.range_m;
       sigma_(i) = o.sigma_m;
+      inv_var_(i) = 1.0 / (o.sigma_m * o.sigma_m);
       const double dz = has_height_ ? o.anchor.z() - height_ : 0.0;
       dz2_(i) = dz * dz;
       w_(i) = 1.0;
@@ -262,22 +280,45 @@ class FixedMultilateration {
     return lifted_start(p);
   }
 
-  /// Normal matrix H = J^T W J, gradient g = J^T W r and cost sum w (r/s)^2 at p.
-  double accumulate(const VecD& p, MatD& H, VecD& g) const {
+  /// Normal matrix H = J^T W J, gradient g = J^T W r and cost sum w (r/s)^2 at p. With
+  /// `newton`, also the exact Hessian of the cost: H - sum w_i e_i (I - J_i J_i^T) / r_i
+  /// (the second derivative of r_i = |p - a_i| is (I - J_i J_i^T) / r_i).
+  double accumulate(const VecD& p, MatD& H, VecD& g, MatD* newton = nullptr) const {
+    // Symmetric sums are accumulated on the upper triangle only and mirrored at the end;
+    // the curvature is sum c_i I - sum c_i J_i J_i^T with c_i = w_i e_i / r_i.
     H.setZero();
     g.setZero();
+    MatD K = MatD::Zero();  // sum c_i J_i J_i^T
+    double csum = 0;
     double cost = 0;
     for (int i = 0; i < n_; ++i) {
       const VecD d = p - a_.row(i).transpose();
       const double r = std::sqrt(d.squaredNorm() + dz2_(i));
-      const double wi = w_(i) / (sigma_(i) * sigma_(i));
+      const double wi = w_(i) * inv_var_(i);
       const double e = range_(i) - r;
       cost += wi * e * e;
       if (r > 0) {  // zero Jacobian row with the tag exactly on the anchor
-        const VecD J = d * (1.0 / r);
-        H.noalias() += (wi * J) * J.transpose();
+        const double inv_r = 1.0 / r;
+        const VecD J = d * inv_r;
+        const double ci = wi * e * inv_r;
         g.noalias() += (wi * e) * J;
+        for (int a = 0; a < Dim; ++a)
+          for (int b = a; b < Dim; ++b) {
+            const double jj = J(a) * J(b);
+            H(a, b) += wi * jj;
+            K(a, b) += ci * jj;
+          }
+        csum += ci;
       }
+    }
+    for (int a = 0; a < Dim; ++a)
+      for (int b = 0; b < a; ++b) {
+        H(a, b) = H(b, a);
+        K(a, b) = K(b, a);
+      }
+    if (newton) {
+      *newton = H + K;
+      newton->diagonal().array() -= csum;
     }
     return cost;
   }
@@ -286,7 +327,7 @@ class FixedMultilateration {
     double cost = 0;
     for (int i = 0; i < n_; ++i) {
       const double e = range_(i) - predict(i, p);
-      cost += w_(i) * e * e / (sigma_(i) * sigma_(i));
+      cost += w_(i) * e * e * inv_var_(i);
     }
     return cost;
   }
@@ -401,7 +442,7 @@ class FixedMultilateration {
     out.p = x + ar;
     out.cov = 0.5 * (cov + cov.transpose());
     out.cost = cost_at(out.p);
-    if (!out.p.allFinite() || !out.cov.allFinite()) return fail(SolveStatus::kDegenerateGeometry);
+    if (!detail::all_finite(out.p) || !detail::all_finite(out.cov)) return fail(SolveStatus::kDegenerateGeometry);
     return out;
   }
 
@@ -459,7 +500,7 @@ class FixedMultilateration {
       normal = -normal;
     }
     p_out = centroid_ + B * u + std::sqrt(h2) * normal;
-    return p_out.allFinite();
+    return detail::all_finite(p_out);
   }
 
   bool too_far(const VecD& p) const { return !((p - centroid_).norm() <= max_distance_); }
@@ -469,6 +510,11 @@ class FixedMultilateration {
     MatD H;
     VecD g;
     out.cost = accumulate(out.p, H, g);
+    finish_with(out, H);
+  }
+
+  /// As finish(), with J^T W J already evaluated at (or within the step tolerance of) out.p.
+  void finish_with(Solution& out, const MatD& H) const {
     MatD Hinv;
     if (detail::rcond_inverse(H, Hinv) < rcond_min_) {
       out.status = SolveStatus::kDegenerateGeometry;
@@ -482,7 +528,7 @@ class FixedMultilateration {
     if (n_ < Dim + 1 || distinct_ < Dim + 1) return fail(SolveStatus::kTooFewMeasurements);
     VecD p;
     if (initial) {
-      if (!initial->allFinite()) return fail(SolveStatus::kInvalidInput);
+      if (!detail::all_finite(*initial)) return fail(SolveStatus::kInvalidInput);
       p = from_world(*initial);
     } else if (!start_point(p)) {
       return fail(SolveStatus::kDegenerateGeometry);
@@ -494,23 +540,28 @@ class FixedMultilateration {
       out = fail(SolveStatus::kDiverged);
       return out;
     }
-    MatD H, Hinv;
+    MatD H, Hinv, Hn;
     VecD g;
-    double cost = accumulate(p, H, g);
+    double cost = accumulate(p, H, g, lm ? nullptr : &Hn);
     double lambda = lm_lambda0_;
     out.status = SolveStatus::kMaxIterations;
     for (int it = 1; it <= max_iterations_; ++it) {
       out.iterations = it;
+      // Gauss-Newton takes the exact (Newton) Hessian whenever it is positive definite: plain
+      // GN converges only linearly where the residual curvature is comparable to J^T W J (the
+      // weak vertical direction of a flat anchor array), Newton quadratically; both stop at
+      // the same minimum of eq. (3.5). Where it is not positive definite the GN step is used.
+      const bool newton = !lm && detail::spd_inverse_guarded(Hn, rcond_min_, Hinv);
       MatD Hd = H;
       if (lm) Hd.diagonal() *= (1.0 + lambda);
-      if (!detail::spd_inverse_guarded(Hd, rcond_min_, Hinv)) {
+      if (!newton && !detail::spd_inverse_guarded(Hd, rcond_min_, Hinv)) {
         out.p = p;
         out.status = SolveStatus::kDegenerateGeometry;
         break;
       }
       const VecD step = Hinv * g;
       const VecD p_new = p + step;
-      if (!p_new.allFinite() || too_far(p_new)) {
+      if (!detail::all_finite(p_new) || too_far(p_new)) {
         out.p = p0;
         out.status = SolveStatus::kDiverged;
         break;
@@ -527,7 +578,7 @@ class FixedMultilateration {
         }
       } else {
         p = p_new;
-        if (!small) cost = accumulate(p, H, g);
+        if (!small) cost = accumulate(p, H, g, &Hn);
       }
       out.p = p;
       if (small) {
@@ -544,13 +595,19 @@ class FixedMultilateration {
       out.cost = cost_at(out.p);
       return out;
     }
-    finish(out);
-    (void)cost;
+    if (out.status == SolveStatus::kOk && !lm) {
+      // The last step was shorter than the tolerance: H and the cost at its start stand for
+      // the solution (they differ by O(step / range) relative).
+      out.cost = cost;
+      finish_with(out, H);
+    } else {
+      finish(out);
+    }
     return out;
   }
 
   AnchorMat a_;
-  VecN range_, sigma_, dz2_, w_, ref_;
+  VecN range_, sigma_, inv_var_, dz2_, w_, ref_;  // inv_var_ = 1 / sigma^2
   int m_r_ = 0;
   VecD centroid_ = VecD::Zero();
   int n_ = 0, distinct_ = 0;

@@ -23,7 +23,7 @@ inline Result unloaded_result(std::span<const RangeObs> obs, const Options& opts
   Vec3 c = Vec3::Zero();
   int k = 0;
   for (const RangeObs& o : obs)
-    if (o.anchor.allFinite()) {
+    if (detail::all_finite(o.anchor)) {
       c += o.anchor;
       ++k;
     }
@@ -54,7 +54,7 @@ Result to_result(const Solver& s, const FixedSolution<Dim>& sol) {
   }
   r.iterations = sol.iterations;
   r.cost = sol.cost;
-  if (!r.p_world.allFinite() || !r.cov.allFinite() || !r.residuals_m.allFinite() ||
+  if (!detail::all_finite(r.p_world) || !detail::all_finite(r.cov) || !detail::all_finite(r.residuals_m) ||
       !std::isfinite(r.cost)) {  // defensive: never hand out NaN
     r.p_world = s.to_world(s.centroid());
     r.cov.setZero();
