@@ -110,7 +110,7 @@ struct RunArgs {
   double window = hy::kEpochWindow_s;
   double range_gate = 0, position_gate = 0, max_speed = hy::kMaxWalkSpeed_mps;
   int reopen = hy::kGateReopenAfter;
-  bool gated = false, check = false;
+  bool gated = false, check = false, sliding = false;
 };
 
 uwb::solve::TrackerSolver parse_solver(const std::string& s) {
@@ -167,6 +167,7 @@ int run_run(RunArgs a) {
     uwb::solve::EpochOptions eo;
     eo.window_s = a.window;
     eo.latest_per_anchor = true;
+    eo.sliding = a.sliding;
     const auto epochs = uwb::solve::group_epochs<uwb::RangeRecord>(c.ranges, eo);
     uwb::solve::RangeTracker tracker(c.site, t);
     std::vector<uwb::PositionRecord> est;
@@ -351,6 +352,7 @@ static Command cmd{
                     "bias/sigma model: los, nlos (channel_defaults.hpp) or none (0.1 m, no bias)")
           ->capture_default_str();
       r->add_option("--window", run->window, "epoch window [s]")->capture_default_str();
+      r->add_flag("--sliding", run->sliding, "one epoch per range arrival with held ranges (as the authors' LS)");
       r->add_flag("--gated", run->gated, "temporal gating with the documented defaults");
       r->add_option("--range-gate", run->range_gate, "range-jump gate [m] (0: off)");
       r->add_option("--position-gate", run->position_gate, "position-jump gate [m] (0: off)");

@@ -58,3 +58,23 @@ TEST(Epochs, RejectsNonPositiveWindow) {
 
 }  // namespace
 }  // namespace uwb::solve
+
+namespace uwb::solve {
+namespace {
+
+TEST(Epochs, SlidingHoldsLatestOfEachOtherAnchor) {
+  std::vector<RangeRecord> in = {rr(0.00, "T", "A0", 1), rr(0.03, "T", "A1", 2), rr(0.06, "T", "A0", 3),
+                                 rr(0.09, "T", "A2", 4), rr(0.20, "T", "A1", 5)};
+  auto ep = group_epochs<RangeRecord>(in, {.window_s = 0.1, .sliding = true});
+  ASSERT_EQ(ep.size(), 5u);
+  EXPECT_EQ(ep[0].indices, (std::vector<std::size_t>{0}));
+  EXPECT_EQ(ep[1].indices, (std::vector<std::size_t>{0, 1}));
+  EXPECT_EQ(ep[2].indices, (std::vector<std::size_t>{1, 2}));     // A0 at 0.00 replaced by 0.06
+  EXPECT_EQ(ep[3].indices, (std::vector<std::size_t>{1, 2, 3}));  // A0 at 0.00 is older than the window
+  EXPECT_EQ(ep[4].indices, (std::vector<std::size_t>{4}));        // all others older than 0.1 s
+  EXPECT_DOUBLE_EQ(ep[3].t_last, 0.09);
+  EXPECT_DOUBLE_EQ(ep[3].t, (0.03 + 0.06 + 0.09) / 3);
+}
+
+}  // namespace
+}  // namespace uwb::solve

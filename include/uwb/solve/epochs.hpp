@@ -8,6 +8,11 @@
 /// kept, which is the multi-measurement form of eq. (3.3)/(3.5). The epoch's time is the mean of
 /// its records' times (the instant the fix best describes for a moving tag); `t_last` is when
 /// the fix became computable. Stable: records with equal times keep their input order.
+///
+/// With `sliding` (a device that solves at every arrival with held measurements, as the
+/// Hanyang authors' LS does), every record opens one epoch of its own: that record plus, per
+/// other anchor (pair), the latest record of the same tag with t > t_record - window_s and
+/// t <= t_record. Epochs overlap; `latest_per_anchor` is implied.
 #pragma once
 
 #include <algorithm>
@@ -27,6 +32,7 @@ namespace uwb::solve {
 struct EpochOptions {
   double window_s = 0.1;          ///< epoch length [s]; must be > 0
   bool latest_per_anchor = false; ///< keep only the latest measurement per anchor (pair)
+  bool sliding = false;           ///< one epoch per record with held measurements (above)
 };
 
 /// One epoch: the tag, its time, and indices into the input span.
@@ -54,6 +60,30 @@ std::vector<Epoch> group_epochs(std::span<const Rec> records, const EpochOptions
   for (auto& [tag, idx] : by_tag) {
     std::stable_sort(idx.begin(), idx.end(),
                      [&](std::size_t a, std::size_t b) { return records[a].t < records[b].t; });
+    if (opts.sliding) {
+      for (std::size_t k = 0; k < idx.size(); ++k) {
+        const double t_now = records[idx[k]].t;
+        Epoch e;
+        e.tag = tag;
+        e.indices.push_back(idx[k]);
+        const auto key_now = detail::anchor_key(records[idx[k]]);
+        for (std::size_t j = k; j-- > 0 && records[idx[j]].t > t_now - opts.window_s;) {
+          const auto key = detail::anchor_key(records[idx[j]]);
+          if (key == key_now) continue;
+          const bool seen = std::any_of(e.indices.begin(), e.indices.end(), [&](std::size_t q) {
+            return detail::anchor_key(records[q]) == key;
+          });
+          if (!seen) e.indices.push_back(idx[j]);
+        }
+        std::reverse(e.indices.begin(), e.indices.end());  // time order
+        double sum = 0;
+        for (std::size_t q : e.indices) sum += records[q].t;
+        e.t = sum / static_cast<double>(e.indices.size());
+        e.t_last = t_now;
+        opened.emplace_back(t_now, std::move(e));
+      }
+      continue;
+    }
     std::size_t k = 0;
     while (k < idx.size()) {
       const double t_open = records[idx[k]].t;

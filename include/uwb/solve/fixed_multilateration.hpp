@@ -53,7 +53,9 @@
 /// curvature sum w_i e_i (I - J_i J_i^T) / r_i) whenever it is positive definite, and the
 /// Gauss-Newton matrix J^T W J otherwise: near the solution this is Newton's method, which
 /// converges quadratically where plain GN crawls (the weak vertical direction of a flat array
-/// needed up to 20+ GN steps at sigma 0.1 m). Levenberg-Marquardt keeps J^T W J with damping.
+/// needed up to 20+ GN steps at sigma 0.1 m). A Newton step that raises the cost is replaced by
+/// the Gauss-Newton step from the same point (far from the minimum the residual curvature can
+/// point the wrong way). Levenberg-Marquardt keeps J^T W J with damping.
 ///
 /// Iterations. Converged (kOk) when a step is shorter than Options::step_tolerance_m; after
 /// Options::max_iterations steps without that, kMaxIterations with the last iterate. An iterate
@@ -559,14 +561,39 @@ class FixedMultilateration {
         out.status = SolveStatus::kDegenerateGeometry;
         break;
       }
-      const VecD step = Hinv * g;
-      const VecD p_new = p + step;
+      VecD step = Hinv * g;
+      VecD p_new = p + step;
+      bool small = step.norm() < step_tol_;
+      if (newton && !small) {
+        // Safeguard: a Newton step that raises the cost (far from the minimum, where the
+        // residual curvature misleads) is replaced by the Gauss-Newton step from the same point.
+        MatD H2, Hn2;
+        VecD g2;
+        const bool finite = detail::all_finite(p_new) && !too_far(p_new);
+        const double cost_new = finite ? accumulate(p_new, H2, g2, &Hn2) : 0.0;
+        if (finite && cost_new <= cost) {
+          p = p_new;
+          H = H2;
+          g = g2;
+          Hn = Hn2;
+          cost = cost_new;
+          out.p = p;
+          continue;
+        }
+        if (!detail::spd_inverse_guarded(H, rcond_min_, Hinv)) {
+          out.p = p;
+          out.status = SolveStatus::kDegenerateGeometry;
+          break;
+        }
+        step = Hinv * g;
+        p_new = p + step;
+        small = step.norm() < step_tol_;
+      }
       if (!detail::all_finite(p_new) || too_far(p_new)) {
         out.p = p0;
         out.status = SolveStatus::kDiverged;
         break;
       }
-      const bool small = step.norm() < step_tol_;
       if (lm) {
         const double cost_new = cost_at(p_new);
         if (cost_new <= cost) {
