@@ -168,20 +168,14 @@ int run_run(RunArgs a) {
     eo.window_s = a.window;
     eo.latest_per_anchor = true;
     eo.sliding = a.sliding;
-    const auto epochs = uwb::solve::group_epochs<uwb::RangeRecord>(c.ranges, eo);
     uwb::solve::RangeTracker tracker(c.site, t);
-    std::vector<uwb::PositionRecord> est;
-    std::vector<uwb::RangeRecord> buf;
-    for (const auto& e : epochs) {
-      buf.clear();
-      for (std::size_t i : e.indices) buf.push_back(c.ranges[i]);
-      if (auto fix = tracker.push(e.t, buf)) est.push_back(fix->position);
-    }
+    std::vector<double> epoch_t;
+    const std::vector<uwb::PositionRecord> est = uwb::solve::track_epochs(tracker, c.ranges, eo, &epoch_t);
     const Scored s = score(c, est);
     // Availability: scored fixes over epochs inside the window.
     const auto w = *hy::protocol_window(c.truth, c.trajectory);
     std::size_t epochs_in = 0;
-    for (const auto& e : epochs) epochs_in += (e.t >= w.t_start && e.t <= w.t_end) ? 1 : 0;
+    for (double te : epoch_t) epochs_in += (te >= w.t_start && te <= w.t_end) ? 1 : 0;
     std::vector<double> pdop;
     const auto in = hy::in_window(est, w);
     for (const auto& p : in)

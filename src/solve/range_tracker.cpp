@@ -122,4 +122,18 @@ std::optional<TrackerFix> RangeTracker::push(double t, std::span<const RangeReco
   return fix;
 }
 
+std::vector<PositionRecord> track_epochs(RangeTracker& tracker, std::span<const RangeRecord> ranges,
+                                         const EpochOptions& epochs, std::vector<double>* epoch_times) {
+  std::vector<PositionRecord> out;
+  std::vector<RangeRecord> buf;
+  if (epoch_times) epoch_times->clear();
+  for (const auto& e : group_epochs<RangeRecord>(ranges, epochs)) {
+    buf.clear();
+    for (std::size_t i : e.indices) buf.push_back(ranges[i]);
+    if (auto fix = tracker.push(e.t, buf)) out.push_back(fix->position);
+    if (epoch_times) epoch_times->push_back(e.t);
+  }
+  return out;
+}
+
 }  // namespace uwb::solve

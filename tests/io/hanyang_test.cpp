@@ -256,20 +256,14 @@ TEST(HanyangPipeline, GatedRangesOnlyBeatsPublishedLsOnEveryLosCase) {
     eo.window_s = kEpochWindow_s;
     eo.latest_per_anchor = true;
     solve::RangeTracker tracker(c.site, t);
-    std::vector<PositionRecord> est;
-    std::vector<RangeRecord> buf;
-    for (const auto& e : solve::group_epochs<RangeRecord>(c.ranges, eo)) {
-      buf.clear();
-      for (std::size_t i : e.indices) buf.push_back(c.ranges[i]);
-      if (auto fix = tracker.push(e.t, buf)) est.push_back(fix->position);
-    }
+    std::vector<double> epoch_t;
+    const std::vector<PositionRecord> est = solve::track_epochs(tracker, c.ranges, eo, &epoch_t);
     const auto w = protocol_window(c.truth, c.trajectory);
     ASSERT_TRUE(w.has_value());
     const auto err = solve::track_error(protocol_truth(c.truth, *w), in_window(est, *w));
     // At least 70 % of the in-window epochs must give a scored fix (no winning by silence).
     std::size_t epochs_in = 0;
-    for (const auto& e : solve::group_epochs<RangeRecord>(c.ranges, eo))
-      epochs_in += (e.t >= w->t_start && e.t <= w->t_end) ? 1 : 0;
+    for (double te : epoch_t) epochs_in += (te >= w->t_start && te <= w->t_end) ? 1 : 0;
     EXPECT_GE(static_cast<double>(err.stats_2d.n), 0.7 * static_cast<double>(epochs_in));
     EXPECT_LT(err.stats_2d.rmse, *pub.ls_2d) << "ours " << err.stats_2d.rmse << " m vs LS "
                                              << *pub.ls_2d << " m";

@@ -30,6 +30,7 @@
 #include "uwb/core/records.hpp"
 #include "uwb/model/range_model.hpp"
 #include "uwb/solve/dop.hpp"
+#include "uwb/solve/epochs.hpp"
 #include "uwb/solve/problem.hpp"
 
 namespace uwb::solve {
@@ -97,5 +98,11 @@ class RangeTracker {
   int position_rejected_ = 0;
   TrackerCounters counters_;
 };
+
+/// Runs `tracker` over `ranges` cut into epochs by `epochs` (epochs.hpp) and returns the
+/// fixes in epoch order; `epoch_times`, when given, receives every epoch's time (availability).
+std::vector<PositionRecord> track_epochs(RangeTracker& tracker, std::span<const RangeRecord> ranges,
+                                         const EpochOptions& epochs,
+                                         std::vector<double>* epoch_times = nullptr);
 
 }  // namespace uwb::solve
