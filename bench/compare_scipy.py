@@ -113,7 +113,12 @@ def main():
     mse_uwb = np.mean(np.sum((est_uwb[ok] - truth[ok]) ** 2, axis=1)) / np.mean(crlb[ok])
     mse_sp = np.mean(np.sum((est_sp - truth[:ns]) ** 2, axis=1)) / np.mean(crlb[:ns])
     agree = np.max(np.linalg.norm(est_uwb[:ns] - est_sp, axis=1))
-    print(f"uwbkit: {ok.sum()}/{args.n} ok; mean squared error / CRLB trace = {mse_uwb:.4f}")
+    others = {str(k): int(v) for k, v in zip(*np.unique(status[~ok], return_counts=True))}
+    print(f"uwbkit: {ok.sum()}/{args.n} ok {others if others else ''}; mean squared error / CRLB trace = {mse_uwb:.4f}")
+    if (~ok).any():
+        k = int(np.flatnonzero(~ok)[0])
+        print(f"  first not ok: problem {k}, truth {truth[k]}, uwbkit {est_uwb[k]}"
+              + (f", scipy {est_sp[k]}" if k < ns else ""))
     print(f"scipy:  mean squared error / CRLB trace = {mse_sp:.4f}")
     print(f"largest distance between the two estimates on the shared problems: {agree:.2e} m")
     print(f"rate ratio uwbkit / scipy = {rate_uwb / rate_sp:.0f}x (solve_gauss_newton, Result out); "

@@ -57,7 +57,9 @@
 /// the Gauss-Newton step from the same point (far from the minimum the residual curvature can
 /// point the wrong way). Levenberg-Marquardt keeps J^T W J with damping.
 ///
-/// Iterations. Converged (kOk) when a step is shorter than Options::step_tolerance_m; after
+/// Iterations. Converged (kOk) when a step is shorter than Options::step_tolerance_m, or when
+/// two successive Newton steps s_prev, s (s < s_prev / 10) predict a next step s^3 / s_prev^2
+/// below it (quadratic convergence: the step after would change nothing that matters); after
 /// Options::max_iterations steps without that, kMaxIterations with the last iterate. An iterate
 /// (or start) farther than Options::max_distance_m from the anchors' centroid is kDiverged. At
 /// the estimate: cov = (J^T W J)^-1, W = diag(w_i / s_i^2) (w_i the robust weights, 1 unless
@@ -91,6 +93,9 @@ inline constexpr double kCoincidentAnchor_m = 1e-9;
 /// Marquardt damping bounds: lambda is multiplied/divided by kLmLambdaFactor per rejected /
 /// accepted step and kept in [kLmLambdaMin, kLmLambdaMax] (Nielsen-style simple schedule).
 inline constexpr double kLmLambdaFactor = 10.0;
+/// Two successive Newton steps count as quadratic convergence when the second is shorter than
+/// this fraction of the first.
+inline constexpr double kQuadraticPhaseRatio = 0.1;
 inline constexpr double kLmLambdaMin = 1e-12;
 inline constexpr double kLmLambdaMax = 1e12;
 
@@ -546,6 +551,7 @@ class FixedMultilateration {
     VecD g;
     double cost = accumulate(p, H, g, lm ? nullptr : &Hn);
     double lambda = lm_lambda0_;
+    double prev_newton_step = 0;  // length of the last accepted Newton step (0: none)
     out.status = SolveStatus::kMaxIterations;
     for (int it = 1; it <= max_iterations_; ++it) {
       out.iterations = it;
@@ -564,6 +570,20 @@ class FixedMultilateration {
       VecD step = Hinv * g;
       VecD p_new = p + step;
       bool small = step.norm() < step_tol_;
+      if (newton && !small && prev_newton_step > 0) {
+        // Quadratic phase: two Newton steps s_prev > s give the contraction constant
+        // C = s / s_prev^2, so the next step would be about C s^2. When that is below the
+        // tolerance the new iterate is converged, and H and the cost at its start (closer than
+        // s, itself tiny) stand for it: no further evaluation is needed.
+        const double s_now = step.norm();
+        if (detail::all_finite(p_new) && s_now < kQuadraticPhaseRatio * prev_newton_step &&
+            s_now * s_now * s_now < step_tol_ * prev_newton_step * prev_newton_step) {
+          p = p_new;
+          out.p = p;
+          out.status = SolveStatus::kOk;
+          break;
+        }
+      }
       if (newton && !small) {
         // Safeguard: a Newton step that raises the cost (far from the minimum, where the
         // residual curvature misleads) is replaced by the Gauss-Newton step from the same point.
@@ -572,6 +592,7 @@ class FixedMultilateration {
         const bool finite = detail::all_finite(p_new) && !too_far(p_new);
         const double cost_new = finite ? accumulate(p_new, H2, g2, &Hn2) : 0.0;
         if (finite && cost_new <= cost) {
+          prev_newton_step = step.norm();
           p = p_new;
           H = H2;
           g = g2;
@@ -580,6 +601,7 @@ class FixedMultilateration {
           out.p = p;
           continue;
         }
+        prev_newton_step = 0;
         if (!detail::spd_inverse_guarded(H, rcond_min_, Hinv)) {
           out.p = p;
           out.status = SolveStatus::kDegenerateGeometry;
@@ -623,8 +645,8 @@ class FixedMultilateration {
       return out;
     }
     if (out.status == SolveStatus::kOk && !lm) {
-      // The last step was shorter than the tolerance: H and the cost at its start stand for
-      // the solution (they differ by O(step / range) relative).
+      // The last step was shorter than the tolerance (or predicted the next one to be): H and
+      // the cost at its start stand for the solution (they differ by O(step / range) relative).
       out.cost = cost;
       finish_with(out, H);
     } else {
