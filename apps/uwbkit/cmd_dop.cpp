@@ -48,7 +48,7 @@ void plot_png(const DopArgs& a, const uwb::Site& site, int column, const std::st
     gp << "set terminal png size 900,750\n"
        << "set output '" << a.plot << "'\n"
        << "set datafile separator ','\n"
-       << "set title '" << label << " (" << a.kind << ", z = " << a.z << " m)'\n"
+       << "set title '" << label << " (" << a.kind << ", " << (a.height ? 2 : a.dim) << "-D unknowns, z = " << a.height.value_or(a.z) << " m)'\n"
        << "set xlabel 'x [m]'\nset ylabel 'y [m]'\nset size ratio -1\n"
        << "set cblabel '" << label << "'\nset palette rgbformulae 33,13,10\n"
        << "set cbrange [0:*]\n"
