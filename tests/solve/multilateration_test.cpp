@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "uwb/core/check.hpp"
+#include "uwb/solve/dop.hpp"
 #include "uwb/solve/multilateration.hpp"
 
 namespace uwb::solve {
@@ -243,15 +244,12 @@ TEST(Multilateration, DivergedAndMaxIterations) {
   EXPECT_LT((solve_levenberg_marquardt(obs, {}, &far).p_world - truth).norm(), kExact_m);
 }
 
-// CRLB of ranges at p: (J^T W J)^-1 with unit-vector rows.
-// TODO(solve): switch to uwb::solve::range_crlb (dop.hpp) once it has landed.
+// CRLB of ranges at p with equal sigma (dop.hpp; its own tests check it in closed form).
 Mat3 crlb(const std::vector<Vec3>& anchors, const Vec3& p, double sigma) {
-  Mat3 F = Mat3::Zero();
-  for (const Vec3& a : anchors) {
-    const Vec3 u = (p - a).normalized();
-    F += u * u.transpose() / (sigma * sigma);
-  }
-  return F.inverse();
+  SolveStatus st = SolveStatus::kInvalidInput;
+  const Mat3 c = range_crlb(anchors, std::vector<double>(anchors.size(), sigma), p, {}, &st);
+  EXPECT_EQ(st, SolveStatus::kOk);
+  return c;
 }
 
 TEST(MultilaterationMonteCarlo, NllsCovarianceMatchesCrlb) {
