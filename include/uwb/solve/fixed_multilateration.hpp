@@ -342,6 +342,15 @@ class FixedMultilateration {
  private:
   bool is_ref(int i) const { return ref_(i) > 0; }
 
+  /// Mean squared range of the reference set R: the measurements coincident with the first
+  /// measurement's anchor (eq. (3.3)'s reference, averaged over its repeats).
+  double ref_mean_q() const {
+    double sum = 0;
+    for (int i = 0; i < n_; ++i)
+      if (is_ref(i)) sum += q(i);
+    return sum / m_r_;
+  }
+
   bool coincident(int i, int j) const {
     return (a_.row(i) - a_.row(j)).cwiseAbs().maxCoeff() <= kCoincidentAnchor_m;
   }
@@ -367,15 +376,7 @@ class FixedMultilateration {
   Solution linear_impl(bool weighted, bool with_cov = true) const {
     if (n_ < Dim + 1 || distinct_ < Dim + 1) return fail(SolveStatus::kTooFewMeasurements);
     const VecD ar = a_.row(0).transpose();
-    // Reference set R: measurements coincident with the first measurement's anchor.
-    double qbar = 0;
-    int m_r = 0;
-    for (int i = 0; i < n_; ++i)
-      if (is_ref(i)) {
-        qbar += q(i);
-        ++m_r;
-      }
-    qbar /= m_r;
+    const double qbar = ref_mean_q();
     // Plain normal matrix M = A^T A and rhs A^T c, rows A_i = 2 (a_i - a_r)^T.
     MatD M = MatD::Zero();
     VecD rhs = VecD::Zero();
@@ -401,7 +402,7 @@ class FixedMultilateration {
         double v = 0;
         for (int i = 0; i < n_; ++i)
           if (is_ref(i)) v += var_q(i, at);
-        v /= double(m_r) * m_r;
+        v /= double(m_r_) * m_r_;
         // A^T N^-1 A and A^T N^-1 c with N = D + v 1 1^T (Sherman-Morrison).
         MatD AtDA = MatD::Zero();
         VecD AtDc = VecD::Zero();
@@ -434,7 +435,7 @@ class FixedMultilateration {
       double v = 0;
       for (int i = 0; i < n_; ++i)
         if (is_ref(i)) v += var_q(i, &p_est);
-      v /= double(m_r) * m_r;
+      v /= double(m_r_) * m_r_;
       MatD AtNA = MatD::Zero();
       VecD t = VecD::Zero();
       for (int i = 0; i < n_; ++i) {
@@ -474,14 +475,7 @@ class FixedMultilateration {
     using VecK = Eigen::Matrix<double, K, 1>;
     using MatK = Eigen::Matrix<double, K, K>;
     const VecK u0 = B.transpose() * (a_.row(0).transpose() - centroid_);
-    double qbar = 0;
-    int m_r = 0;
-    for (int i = 0; i < n_; ++i)
-      if (is_ref(i)) {
-        qbar += q(i);
-        ++m_r;
-      }
-    qbar /= m_r;
+    const double qbar = ref_mean_q();
     MatK M = MatK::Zero();
     VecK rhs = VecK::Zero();
     for (int i = 0; i < n_; ++i) {
