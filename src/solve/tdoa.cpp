@@ -457,14 +457,21 @@ MatX tdoa_covariance(const TdoaProblem& problem) {
   return C;
 }
 
+namespace {
+/// prepare() for a public entry point: false (with `res` holding the failed status and the
+/// anchors' centroid when there is one) when the problem cannot be solved.
+bool prepare_or_fail(const TdoaProblem& problem, const Options& opts, Prepared& pr, Result& res) {
+  res.status = prepare(problem, opts, pr);
+  if (res.status == SolveStatus::kOk) return true;
+  if (!pr.A.empty()) res.p_world = pr.centroid;
+  return false;
+}
+}  // namespace
+
 Result solve_tdoa_linear(const TdoaProblem& problem, const Options& opts) {
   Result res;
   Prepared pr;
-  res.status = prepare(problem, opts, pr);
-  if (res.status != SolveStatus::kOk) {
-    if (!pr.A.empty()) res.p_world = pr.centroid;
-    return res;
-  }
+  if (!prepare_or_fail(problem, opts, pr, res)) return res;
   VecX x = pr.centroid.head(pr.n);
   const SolveStatus st = linear_impl(pr, problem, opts, x, kLinearPasses);
   finish(pr, problem, opts, x, st, res);
@@ -475,11 +482,7 @@ Result solve_tdoa_linear(const TdoaProblem& problem, const Options& opts) {
 Result solve_tdoa(const TdoaProblem& problem, const Options& opts, const Vec3* initial) {
   Result res;
   Prepared pr;
-  res.status = prepare(problem, opts, pr);
-  if (res.status != SolveStatus::kOk) {
-    if (!pr.A.empty()) res.p_world = pr.centroid;
-    return res;
-  }
+  if (!prepare_or_fail(problem, opts, pr, res)) return res;
   VecX x = pr.centroid.head(pr.n);
   if (initial) {
     if (!initial->allFinite()) {
