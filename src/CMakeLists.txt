@@ -2,6 +2,7 @@
 add_subdirectory(core)
 add_subdirectory(model)
 add_subdirectory(solve)
+add_subdirectory(filter)
 add_subdirectory(sync)
 add_subdirectory(sim)
 add_subdirectory(io)
