@@ -22,3 +22,9 @@ uwb_target_defaults(uwb_tdoa_rate)
 add_executable(uwb_dtdoa_rate dtdoa_rate.cpp)
 target_link_libraries(uwb_dtdoa_rate PRIVATE uwb::sync uwb::sim)
 uwb_target_defaults(uwb_dtdoa_rate)
+
+# EKF scalar range updates: uwb::filter against a C-style re-implementation of the Crazyflie
+# firmware's kalmanCoreScalarUpdate in the same run (bench/compare_numpy_ekf.py adds numpy).
+add_executable(uwb_ekf_range_rate ekf_range_rate.cpp)
+target_link_libraries(uwb_ekf_range_rate PRIVATE uwb::filter)
+uwb_target_defaults(uwb_ekf_range_rate)

@@ -22,6 +22,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <algorithm>
+#include <cmath>
 #include <limits>
 
 #include "uwb/core/check.hpp"
@@ -29,6 +30,51 @@
 #include "uwb/filter/update.hpp"
 
 namespace uwb::filter {
+
+namespace detail {
+/// The factorisation of a symmetric positive definite S (M x M) that the update solves with:
+/// Cholesky, declared degenerate when it fails or its smallest pivot squared is below
+/// rcond times S's largest diagonal entry (KalmanOptions::degenerate_rcond).
+template <int M>
+class SpdFactor {
+ public:
+  using MatM = Eigen::Matrix<double, M, M>;
+  bool compute(const MatM& S, double rcond) {
+    llt_.compute(S);
+    if (llt_.info() != Eigen::Success) return false;
+    const double smax = S.diagonal().maxCoeff();
+    if (!(smax > 0) || !std::isfinite(smax)) return false;
+    const double pmin = llt_.matrixLLT().diagonal().minCoeff();
+    return pmin * pmin >= rcond * smax;
+  }
+  template <class Rhs>
+  Eigen::Matrix<double, M, Rhs::ColsAtCompileTime> solve(const Rhs& b) const {
+    return llt_.solve(b);
+  }
+
+ private:
+  Eigen::LLT<MatM> llt_;
+};
+
+/// M = 1 (a range, a TDoA): S is a positive number and the solve a division by it; the
+/// relative pivot test is vacuous for one pivot, so only S > 0 and finite is checked.
+template <>
+class SpdFactor<1> {
+ public:
+  using MatM = Eigen::Matrix<double, 1, 1>;
+  bool compute(const MatM& S, double /*rcond*/) {
+    s_ = S(0, 0);
+    return s_ > 0 && std::isfinite(s_);
+  }
+  template <class Rhs>
+  Eigen::Matrix<double, 1, Rhs::ColsAtCompileTime> solve(const Rhs& b) const {
+    return b / s_;
+  }
+
+ private:
+  double s_ = 1;
+};
+}  // namespace detail
 
 template <int N>
 class GaussianFilter {
@@ -72,17 +118,17 @@ class GaussianFilter {
     out.consecutive_gated = gated_run_;
     if (!y.allFinite() || !H.allFinite() || !R.allFinite()) return out;  // kInvalidInput
 
-    MatNM PHt = P_ * H.transpose();
-    MatM S = H * PHt + R;
+    MatNM PHt = P_.lazyProduct(H.transpose());  // lazy: small fixed sizes, no GEMV kernel dispatch
+    MatM S = H.lazyProduct(PHt) + R;
     S = 0.5 * (S + S.transpose());
     out.innovation = y;
     out.innovation_cov = S;
-    Eigen::LLT<MatM> llt(S);
-    if (degenerate(llt, S)) {
+    detail::SpdFactor<M> fac;
+    if (!fac.compute(S, opts_.degenerate_rcond)) {
       out.status = UpdateStatus::kDegenerateInnovation;
       return out;
     }
-    out.mahalanobis2 = y.dot(llt.solve(y));
+    out.mahalanobis2 = y.dot(fac.solve(y));
     out.status = UpdateStatus::kAccepted;
     if (opts_.gate.enabled) {
       out.gate = gates_(M);
@@ -97,22 +143,20 @@ class GaussianFilter {
         const MatM HPHt = S - R;
         double alpha = opts_.gate.reopen_inflation;
         MatM Sa = alpha * HPHt + R;
-        Eigen::LLT<MatM> llta(Sa);
-        while (!degenerate(llta, Sa) && y.dot(llta.solve(y)) > out.gate &&
+        bool ok = fac.compute(Sa, opts_.degenerate_rcond);
+        while (ok && y.dot(fac.solve(y)) > out.gate &&
                alpha * opts_.gate.reopen_inflation <= opts_.gate.max_inflation) {
           alpha *= opts_.gate.reopen_inflation;
           Sa = alpha * HPHt + R;
-          llta.compute(Sa);
+          ok = fac.compute(Sa, opts_.degenerate_rcond);
         }
-        if (degenerate(llta, Sa)) {  // cannot happen for S positive definite; kept as a guard
+        if (!ok) {  // cannot happen for S positive definite; kept as a guard
           out.status = UpdateStatus::kDegenerateInnovation;
           return out;
         }
         P_ *= alpha;
         PHt *= alpha;
-        S = Sa;
-        llt = llta;
-        out.innovation_cov = S;
+        out.innovation_cov = Sa;
         out.inflation = alpha;
         out.status = UpdateStatus::kReopened;
       }
@@ -121,17 +165,17 @@ class GaussianFilter {
     out.consecutive_gated = 0;
 
     // K^T = S^-1 (H P) = S^-1 PHt^T (P symmetric).
-    const Eigen::Matrix<double, M, N> Kt = llt.solve(PHt.transpose());
-    x_.noalias() += Kt.transpose() * y;
-    // Joseph form without I - K H (file comment).
-    Covariance A = P_;
-    A.noalias() -= Kt.transpose() * PHt.transpose();
-    const MatNM AHt = A * H.transpose();
-    const MatNM KR = Kt.transpose() * R;
-    P_ = A;
-    P_.noalias() -= AHt * Kt;
-    P_.noalias() += KR * Kt;
-    P_ = 0.5 * (P_ + P_.transpose()).eval();
+    const Eigen::Matrix<double, M, N> Kt = fac.solve(PHt.transpose());
+    x_.noalias() += Kt.transpose().lazyProduct(y);
+    // Joseph form without I - K H (file comment), in three passes over N x N:
+    //   A = P - K (P H^T)^T,  D = A H^T - K R,  P <- sym(A - D K^T)
+    // (A - (A H^T) K^T + K R K^T = A - D K^T). Products are lazy: small fixed sizes.
+    Covariance A;
+    A.noalias() = P_ - Kt.transpose().lazyProduct(PHt.transpose());
+    MatNM D = A.lazyProduct(H.transpose());
+    D.noalias() -= Kt.transpose().lazyProduct(R);
+    A.noalias() -= D.lazyProduct(Kt);
+    P_.noalias() = 0.5 * (A + A.transpose());
     return out;
   }
 
@@ -151,16 +195,6 @@ class GaussianFilter {
     const std::string err = opts.validate();
     UWB_CHECK(err.empty(), err.c_str());
     return opts;
-  }
-
-  template <class Llt, class MatM>
-  bool degenerate(const Llt& llt, const MatM& S) const {
-    if (llt.info() != Eigen::Success) return true;
-    const double smax = S.diagonal().maxCoeff();
-    if (!(smax > 0) || !std::isfinite(smax)) return true;
-    const auto d = llt.matrixLLT().diagonal();
-    const double pmin = d.minCoeff();
-    return !(pmin * pmin >= opts_.degenerate_rcond * smax);
   }
 
   State x_ = State::Zero();
