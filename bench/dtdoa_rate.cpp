@@ -4,7 +4,7 @@
 // the thesis lab (master + 5 anchors, 3 ms slots, 1.1 ms pair gap), static tags spread over
 // the room, hanyang channel, 0.45 ns jitter.
 //
-//   uwb_dtdoa_rate [--tags N] [--seconds S] [--seed N] [--height]
+//   uwb_dtdoa_rate [--tags N] [--seconds S] [--seed N] [--height] [--profile ROUNDS]
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -22,6 +22,7 @@ struct Args {
   double seconds = 5;
   std::uint64_t seed = 1;
   bool height = false;
+  int profile_rounds = 0;  // > 0: only the decoded-frames path, this many times (for perf)
 };
 
 Args parse(int argc, char** argv) {
@@ -39,8 +40,9 @@ Args parse(int argc, char** argv) {
     else if (k == "--seconds") a.seconds = std::atof(next());
     else if (k == "--seed") a.seed = std::strtoull(next(), nullptr, 10);
     else if (k == "--height") a.height = true;
+    else if (k == "--profile") a.profile_rounds = std::atoi(next());
     else {
-      std::fprintf(stderr, "usage: uwb_dtdoa_rate [--tags N] [--seconds S] [--seed N] [--height]\n");
+      std::fprintf(stderr, "usage: uwb_dtdoa_rate [--tags N] [--seconds S] [--seed N] [--height] [--profile ROUNDS]\n");
       std::exit(k == "--help" || k == "-h" ? 0 : 2);
     }
   }
@@ -60,6 +62,8 @@ sim::Device device(std::string id, sim::Role role, const Vec3& p, sim::Rng& rng)
 struct Run {
   double seconds = 0;
   std::size_t fixes = 0;
+  double iterations = 0;  // solver iterations, summed (fast path)
+  std::uint64_t rejected = 0;  // fixes the gates rejected (fast path)
 };
 
 Run time_pipeline(const Site& site, const std::vector<Record>& recs, sync::DtdoaOptions o) {
@@ -92,6 +96,28 @@ Run time_frames(const Site& site, const std::vector<std::pair<int, sync::DtdoaFr
   Run run;
   run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   run.fixes = out.size();
+  return run;
+}
+
+// The fast path: decoded frames in, DtdoaFix values out (no records, nothing allocated).
+Run time_fast(const Site& site, const std::vector<std::pair<int, sync::DtdoaFrame>>& frames,
+              int tags, sync::DtdoaOptions o) {
+  std::vector<sync::DtdoaTag> pipes;
+  pipes.reserve(static_cast<std::size_t>(tags));
+  for (int i = 0; i < tags; ++i) pipes.emplace_back(std::string("T").append(std::to_string(i)), site, o);
+  std::vector<sync::DtdoaFix> out;
+  out.reserve(frames.size() / 8);
+  sync::DtdoaFix fix;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (const auto& [tag, f] : frames)
+    if (pipes[static_cast<std::size_t>(tag)].push(f, fix) == sync::DtdoaEvent::kFix) out.push_back(fix);
+  for (auto& p : pipes)
+    if (p.flush(fix) == sync::DtdoaEvent::kFix) out.push_back(fix);
+  Run run;
+  run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  run.fixes = out.size();
+  for (const sync::DtdoaFix& x : out) run.iterations += x.iterations;
+  for (const auto& p : pipes) run.rejected += p.counters().rejected_fixes;
   return run;
 }
 
@@ -145,11 +171,26 @@ int main(int argc, char** argv) {
     const auto& x = std::get<RxRecord>(r);
     frames.emplace_back(std::atoi(x.rx.c_str() + 1), sync::decode_frame(x, site));
   }
+  if (a.profile_rounds > 0) {
+    double secs = 0;
+    std::size_t fixes = 0;
+    for (int round = 0; round < a.profile_rounds; ++round) {
+      const Run fr = time_fast(site, frames, a.tags, o);
+      secs += fr.seconds;
+      fixes += fr.fixes;
+    }
+    std::printf("  fast path only: %.2f us/fix over %d rounds\n", 1e6 * secs / fixes, a.profile_rounds);
+    return 0;
+  }
   for (int round = 0; round < 2; ++round) {  // the second round is the one to read (warm)
     const Run fixed = time_pipeline(site, recs, o);
     const Run gen = time_pipeline(site, recs, general);
     const Run fr = time_frames(site, frames, a.tags, o);
+    const Run fast = time_fast(site, frames, a.tags, o);
     if (round == 0) continue;
+    std::printf("  fast path (frames -> fixes):  %zu fixes in %.3f s = %.0f fixes/s (%.2f us/fix, %.2f solver iterations/fix, %llu rejected)\n",
+                fast.fixes, fast.seconds, fast.fixes / fast.seconds, 1e6 * fast.seconds / fast.fixes,
+                fast.iterations / static_cast<double>(fast.fixes), static_cast<unsigned long long>(fast.rejected));
     std::printf("  decoded frames, fixed solver: %zu fixes in %.3f s = %.0f fixes/s (%.2f us/fix)\n",
                 fr.fixes, fr.seconds, fr.fixes / fr.seconds, 1e6 * fr.seconds / fr.fixes);
     std::printf("  pipeline, fixed-size solver:  %zu fixes in %.3f s = %.0f fixes/s (%.2f us/fix)\n",

@@ -97,7 +97,8 @@ std::vector<std::pair<const char*, std::uint64_t>> anomaly_counts(const uwb::syn
   return {{"too_few", c.too_few},           {"no_sync", c.no_sync},
           {"no_master", c.no_master},       {"unknown_sender", c.unknown_sender},
           {"duplicates", c.duplicates},     {"stale", c.stale},
-          {"clock_resets", c.clock_resets}, {"rejected_fixes", c.rejected_fixes}};
+          {"clock_resets", c.clock_resets}, {"rejected_fixes", c.rejected_fixes},
+          {"cold_starts", c.cold_starts}};
 }
 
 std::uint64_t anomaly_total(const uwb::sync::DtdoaCounters& c) {

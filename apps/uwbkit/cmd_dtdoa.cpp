@@ -27,7 +27,8 @@ void print_counters(const uwb::sync::DtdoaCounters& c, std::ostream& os) {
      << c.stale << " stale, " << c.unknown_sender << " unknown-sender frames, " << c.clock_resets
      << " clock resets, " << c.no_master << " cycles without the master, " << c.no_sync
      << " frames before their clock fit, " << c.too_few << " cycles with too few differences, "
-     << c.rejected_fixes << " rejected fixes\n";
+     << c.rejected_fixes << " rejected fixes, " << c.cold_starts
+     << " fixes recovered by a closed-form restart\n";
 }
 
 int run_dtdoa(DtdoaArgs a) {

@@ -10,23 +10,42 @@ namespace uwb::sync {
 
 namespace {
 /// Six stamp sigmas of 1 ns: a fit spanning T seconds has a rate error below 6e-9 / T.
-constexpr double kRateSigmaNumerator_s = 6e-9;
+constexpr double kRateSigmaNumerator_ticks = 6e-9 / kDwTick_s;
+/// Spans shorter than 0.1 ms count as 0.1 ms in that bound.
+constexpr double kMinSpan_ticks = 1e-4 / kDwTick_s;
 }  // namespace
 
 ClockTracker::ClockTracker(ClockTrackerOptions opts)
-    : o_(opts), modulus_(static_cast<std::int64_t>(std::uint64_t{1} << opts.bits)) {}
+    : o_(opts),
+      modulus_(static_cast<std::int64_t>(std::uint64_t{1} << opts.bits)),
+      window_ticks_(opts.window_s / kDwTick_s),
+      max_gap_ticks_(opts.max_gap_s / kDwTick_s) {}
+
+void ClockTracker::push_back(const Pair& p) {
+  if (static_cast<std::size_t>(n_) == ring_.size()) {  // full (or empty): double, re-linearised
+    std::vector<Pair> grown(ring_.empty() ? 16 : 2 * ring_.size());
+    for (std::size_t i = 0; i < static_cast<std::size_t>(n_); ++i)
+      grown[i] = ring_[(head_ + i) & (ring_.size() - 1)];
+    ring_.swap(grown);
+    head_ = 0;
+  }
+  ring_[(head_ + static_cast<std::size_t>(n_)) & (ring_.size() - 1)] = p;
+  ++n_;
+}
+
+void ClockTracker::pop_front() noexcept {
+  head_ = (head_ + 1) & (ring_.size() - 1);
+  --n_;
+}
 
 void ClockTracker::reset() {
-  win_.clear();
+  head_ = 0;
   ref_x_ = ref_y_ = sx_ = sy_ = sxx_ = sxy_ = 0;
   removed_ = 0;
   n_ = 0;
   rate_ = 1;
+  inv_rate_ = 1;
   intercept_ = 0;
-}
-
-std::int64_t ClockTracker::diff(std::int64_t later, std::int64_t earlier) const noexcept {
-  return signed_tick_diff(later, earlier, o_.bits);
 }
 
 bool ClockTracker::add(std::int64_t remote, std::int64_t local) {
@@ -40,8 +59,7 @@ bool ClockTracker::add(std::int64_t remote, std::int64_t local) {
       ++c_.stale;
       return false;
     }
-    const double gap_s = static_cast<double>(dr) * kDwTick_s;
-    if (gap_s > o_.max_gap_s) {
+    if (static_cast<double>(dr) > max_gap_ticks_) {
       ++c_.gaps;
       reset();
     }
@@ -52,8 +70,7 @@ bool ClockTracker::add(std::int64_t remote, std::int64_t local) {
     last_remote_ = remote;
     last_local_ = local;
     last_x_ = last_y_ = 0;
-    win_.push_back({0, 0});
-    n_ = 1;
+    push_back({0, 0});
     ++c_.pairs;
     return true;
   }
@@ -64,10 +81,10 @@ bool ClockTracker::add(std::int64_t remote, std::int64_t local) {
   // The tolerance grows with the extrapolation: a fit over a short span has a rate error of
   // about sigma_stamp / span (1 ns / 1.1 ms ~ 1 ppm for the first two frames), so a pair
   // after a gap is judged against that, not against the tolerance of a settled fit.
-  const double span_s = (win_.back().x - win_.front().x) * kDwTick_s;
-  const double tol = o_.jump_tol_ticks +
-                     kRateSigmaNumerator_s / std::max(span_s, 1e-4) * std::abs(x - win_.back().x);
-  if (n_ >= 2 && std::abs(y - (intercept_ + rate_ * x)) > tol) {
+  // |residual| > jump_tol + k |x - x_last| / span, multiplied out (span > 0): no division.
+  const double span_ticks = std::max(back().x - front().x, kMinSpan_ticks);
+  if (n_ >= 2 && (std::abs(y - (intercept_ + rate_ * x)) - o_.jump_tol_ticks) * span_ticks >
+                     kRateSigmaNumerator_ticks * std::abs(x - back().x)) {
     ++c_.jumps;
     reset();
     return add(remote, local);
@@ -76,7 +93,7 @@ bool ClockTracker::add(std::int64_t remote, std::int64_t local) {
   last_local_ = local;
   last_x_ = x;
   last_y_ = y;
-  win_.push_back({x, y});
+  push_back({x, y});
   {
     const double dx = x - ref_x_, dy = y - ref_y_;
     sx_ += dx;
@@ -85,18 +102,15 @@ bool ClockTracker::add(std::int64_t remote, std::int64_t local) {
     sxy_ += dx * dy;
   }
   // Keep the window: the last two pairs (window_s == 0) or those within window_s of the newest.
-  const double window_ticks = o_.window_s / kDwTick_s;
-  while (win_.size() > 2 &&
-         (o_.window_s <= 0 || win_.back().x - win_.front().x > window_ticks)) {
-    const double dx = win_.front().x - ref_x_, dy = win_.front().y - ref_y_;
+  while (n_ > 2 && (o_.window_s <= 0 || back().x - front().x > window_ticks_)) {
+    const double dx = front().x - ref_x_, dy = front().y - ref_y_;
     sx_ -= dx;
     sy_ -= dy;
     sxx_ -= dx * dx;
     sxy_ -= dx * dy;
-    win_.pop_front();
+    pop_front();
     if (++removed_ >= kRebuildEvery) rebuild_sums();
   }
-  n_ = static_cast<int>(win_.size());
   ++c_.pairs;
   refit();
   return true;
@@ -104,10 +118,11 @@ bool ClockTracker::add(std::int64_t remote, std::int64_t local) {
 
 void ClockTracker::rebuild_sums() {
   removed_ = 0;
-  ref_x_ = win_.empty() ? 0 : win_.front().x;
-  ref_y_ = win_.empty() ? 0 : win_.front().y;
+  ref_x_ = n_ == 0 ? 0 : front().x;
+  ref_y_ = n_ == 0 ? 0 : front().y;
   sx_ = sy_ = sxx_ = sxy_ = 0;
-  for (const Pair& p : win_) {
+  for (std::size_t i = 0; i < static_cast<std::size_t>(n_); ++i) {
+    const Pair& p = ring_[(head_ + i) & (ring_.size() - 1)];
     const double dx = p.x - ref_x_, dy = p.y - ref_y_;
     sx_ += dx;
     sy_ += dy;
@@ -118,15 +133,16 @@ void ClockTracker::rebuild_sums() {
 
 void ClockTracker::refit() {
   // Least squares y = intercept + rate x from the running sums (centred: var and cov).
-  const double n = static_cast<double>(win_.size());
+  const double n = static_cast<double>(n_);
   const double mx = sx_ / n, my = sy_ / n;
   const double vxx = sxx_ - n * mx * mx, vxy = sxy_ - n * mx * my;
   rate_ = vxx > 0 ? vxy / vxx : 1.0;
+  inv_rate_ = 1.0 / rate_;
   intercept_ = (my + ref_y_) - rate_ * (mx + ref_x_);
 }
 
 double ClockTracker::span_s() const noexcept {
-  return win_.size() < 2 ? 0.0 : (win_.back().x - win_.front().x) * kDwTick_s;
+  return n_ < 2 ? 0.0 : (back().x - front().x) * kDwTick_s;
 }
 
 double ClockTracker::local_of(std::int64_t remote) const noexcept {
@@ -136,12 +152,6 @@ double ClockTracker::local_of(std::int64_t remote) const noexcept {
   double w = std::fmod(static_cast<double>(origin_local_) + y, static_cast<double>(modulus_));
   if (w < 0) w += static_cast<double>(modulus_);
   return w;
-}
-
-double ClockTracker::remote_since(std::int64_t remote_ref, std::int64_t local) const noexcept {
-  const double y = last_y_ + static_cast<double>(diff(local, last_local_));
-  const double x_ref = last_x_ + static_cast<double>(diff(remote_ref, last_remote_));
-  return (y - intercept_) / rate_ - x_ref;
 }
 
 }  // namespace uwb::sync

@@ -14,6 +14,7 @@
 
 #include "uwb/core/constants.hpp"
 #include "uwb/core/ticks.hpp"
+#include "uwb/solve/fixed_tdoa.hpp"
 #include "uwb/solve/tdoa.hpp"
 
 namespace uwb::sync {
@@ -41,6 +42,7 @@ void DtdoaCounters::add(const DtdoaCounters& o) {
   stale += o.stale;
   clock_resets += o.clock_resets;
   rejected_fixes += o.rejected_fixes;
+  cold_starts += o.cold_starts;
 }
 
 DtdoaFrame decode_frame(const RxRecord& r, const Site& site) {
@@ -127,6 +129,12 @@ struct DtdoaTag::Impl {
     double t;
   };
   std::vector<Arrival> arrivals;
+  std::vector<solve::FixedTdoaObs> obs;   // the cycle's differences against its reference
+  std::vector<DtdoaDifference> diffs;     // the same, as the caller sees them
+  solve::FixedTdoa<3> fixed3;
+  solve::FixedTdoa<2> fixed2;
+  bool debug = std::getenv("UWB_DTDOA_DEBUG") != nullptr;
+  double sigma2 = 0;  // sigma_m / sqrt 2
   // The master's first-frame TX stamp of the open cycle, as an anchor relayed it.
   std::int64_t relayed_origin = 0, relayed_origin_cycle = kNoCycle;
 
@@ -152,6 +160,12 @@ struct DtdoaTag::Impl {
     anchor_clock.assign(n, ClockTracker(o.anchor_sync));
     last_relay_seq.assign(n, -1);
     heard.assign(n, {});
+    sigma2 = o.sigma_m / std::sqrt(2.0);
+    if (o.solver.dim == 3) fixed3.set_options(o.solver);
+    else fixed2.set_options(o.solver);
+    obs.reserve(n);
+    diffs.reserve(n);
+    arrivals.reserve(n);
     problem.anchors.reserve(n);
     problem.pairs.reserve(n);
     problem.anchor_sigma_m.reserve(n);
@@ -172,24 +186,26 @@ struct DtdoaTag::Impl {
     c.clock_resets += resets(ck) - before;
   }
 
-  void push(const DtdoaFrame& f, std::vector<Record>& out) {
+  /// Takes one frame; a frame of a later cycle first closes the open one into `fix`.
+  DtdoaEvent push(const DtdoaFrame& f, DtdoaFix& fix) {
     ++c.frames;
+    DtdoaEvent ev = DtdoaEvent::kNone;
     const int k = f.tx;
     if (k < 0 || k >= static_cast<int>(site.anchors.size())) {
       ++c.unknown_sender;
-      return;
+      return ev;
     }
     if (f.seq < 0) {
       ++c.stale;
-      return;
+      return ev;
     }
     const std::int64_t cyc = f.seq / 2;
     const int part = static_cast<int>(f.seq % 2);
     if (cycle != kNoCycle && cyc < cycle) {
       ++c.stale;
-      return;
+      return ev;
     }
-    if (cycle != kNoCycle && cyc > cycle) close(out);
+    if (cycle != kNoCycle && cyc > cycle) ev = close(fix);
     if (cycle == kNoCycle || cyc > cycle) {
       cycle = cyc;
       for (auto& h : heard) h = {};
@@ -197,7 +213,7 @@ struct DtdoaTag::Impl {
     Heard& h = heard[static_cast<std::size_t>(k)][static_cast<std::size_t>(part)];
     if (h.have) {
       ++c.duplicates;
-      return;
+      return ev;
     }
     h = Heard{true, f.tx_ticks, f.rx_ticks, f.t};
     if (k == master) {
@@ -207,11 +223,21 @@ struct DtdoaTag::Impl {
     } else {
       feed_relay(k, f);
     }
+    return ev;
   }
 
-  void close(std::vector<Record>& out) {
-    if (cycle == kNoCycle) return;
+  /// The record path of push.
+  void push(const DtdoaFrame& f, std::vector<Record>& out) {
+    DtdoaFix fix;
+    const DtdoaEvent ev = push(f, fix);
+    emit(ev, fix, out);
+  }
+
+  /// Closes the open cycle into `fix` and `diffs` (the fast path; close_records wraps it).
+  DtdoaEvent close(DtdoaFix& fix) {
+    if (cycle == kNoCycle) return DtdoaEvent::kNone;
     ++c.cycles;
+    diffs.clear();
     const std::size_t n = site.anchors.size();
     const auto& hm = heard[static_cast<std::size_t>(master)];
     if (!hm[0].have && !hm[1].have) ++c.no_master;  // counted; an anchor becomes the reference
@@ -223,14 +249,14 @@ struct DtdoaTag::Impl {
       origin = relayed_origin;
     } else {
       cycle = kNoCycle;
-      return;  // nothing ties this cycle to master time
+      return DtdoaEvent::kCycle;  // nothing ties this cycle to master time
     }
     if (!tag_clock.ready() || tag_clock.span_s() < o.min_sync_span_s) {
       ++c.no_sync;  // the tag's own clock fit is still warming up
       cycle = kNoCycle;
-      return;
+      return DtdoaEvent::kCycle;
     }
-    const double v_tag = tag_clock.rate();
+    const double inv_v_tag = 1.0 / tag_clock.rate();
     const int bits = o.tag_sync.bits;
     // Every node heard gives a "reduced arrival": the tag's RX interval (in master time, eq.
     // (2.42)) from a base frame of the cycle minus the node's TX time in master time since the
@@ -260,7 +286,7 @@ struct DtdoaTag::Impl {
           t_fix = hk[p].t;
         }
         t_fix = std::min(t_fix, hk[p].t);  // the fix is stamped at the cycle's first frame
-        const double rx = static_cast<double>(signed_tick_diff(hk[p].rx, base, bits)) / v_tag;
+        const double rx = static_cast<double>(signed_tick_diff(hk[p].rx, base, bits)) * inv_v_tag;
         const double tx = is_master ? static_cast<double>(signed_tick_diff(hk[p].tx, origin, bits))
                                     : ck.remote_since(origin, hk[p].tx) + tof_master_ticks[k];
         sum += rx - tx;
@@ -269,7 +295,7 @@ struct DtdoaTag::Impl {
       arrivals.push_back({static_cast<int>(k), sum / parts, parts, hk[0].have ? hk[0].t : hk[1].t});
     }
     cycle = kNoCycle;
-    if (arrivals.empty()) return;
+    if (arrivals.empty()) return DtdoaEvent::kCycle;
     // The reference: the master when heard, else the anchor heard in both frames first.
     std::size_t ref = 0;
     for (std::size_t a = 0; a < arrivals.size(); ++a) {
@@ -280,73 +306,158 @@ struct DtdoaTag::Impl {
       if (arrivals[a].parts > arrivals[ref].parts) ref = a;
     }
     const Arrival& r = arrivals[ref];
-    problem.anchors.clear();
-    problem.pairs.clear();
-    problem.anchor_sigma_m.clear();
-    problem.anchors.push_back(site.anchors[static_cast<std::size_t>(r.node)].p_world);
-    problem.anchor_sigma_m.push_back(o.sigma_m / std::sqrt(static_cast<double>(r.parts)));
+    // One node's arrival sigma: sigma_m, or sigma_m / sqrt 2 with both of its frames.
+    const auto sigma_of = [&](int parts) { return parts == 2 ? sigma2 : o.sigma_m; };
+    const double sigma_ref = sigma_of(r.parts);
+    obs.clear();
     for (std::size_t a = 0; a < arrivals.size(); ++a) {
       if (a == ref) continue;
       const Arrival& x = arrivals[a];
       const double ddiff = (x.reduced - r.reduced) * kDwTick_m;  // d(tag, x) - d(tag, ref)
       ++c.differences;
-      problem.anchors.push_back(site.anchors[static_cast<std::size_t>(x.node)].p_world);
-      problem.anchor_sigma_m.push_back(o.sigma_m / std::sqrt(static_cast<double>(x.parts)));
-      problem.pairs.push_back({0, static_cast<int>(problem.anchors.size() - 1), ddiff});
-      if (o.emit_tdoa) {
-        TdoaRecord tr;
-        tr.t = x.t;
-        tr.tag = id;
-        tr.anchor_a = site.anchors[static_cast<std::size_t>(r.node)].id;
-        tr.anchor_b = site.anchors[static_cast<std::size_t>(x.node)].id;
-        tr.ddiff_m = ddiff;
-        tr.sigma_m = o.sigma_m * std::sqrt(1.0 / x.parts + 1.0 / r.parts);
-        out.emplace_back(std::move(tr));
+      const double sx = sigma_of(x.parts);
+      obs.push_back({site.anchors[static_cast<std::size_t>(x.node)].p_world, ddiff, sx});
+      diffs.push_back({x.t, r.node, x.node, ddiff, std::sqrt(sx * sx + sigma_ref * sigma_ref)});
+    }
+    if (static_cast<int>(obs.size()) < std::max(o.min_differences, o.solver.dim)) {
+      ++c.too_few;
+      return DtdoaEvent::kCycle;
+    }
+    const Vec3& p_ref = site.anchors[static_cast<std::size_t>(r.node)].p_world;
+    const Vec3* start = have_fix ? &last_p : nullptr;  // the last fix: a Newton step or two
+    // Status, residual and (3-D) the mirror branch under a flat array.
+    const auto plausible = [&](const Solved& x) {
+      const double rms = std::sqrt(x.cost / static_cast<double>(obs.size()));
+      if (x.status != SolveStatus::kOk || rms > o.max_rms_residual) return false;
+      return o.solver.dim != 3 || (x.p_world.z() >= z_min - o.max_z_outside_m &&
+                                   x.p_world.z() <= z_max + o.max_z_outside_m);
+    };
+    Solved res = solve(p_ref, sigma_ref, start);
+    bool ok = plausible(res);
+    if (!ok && start) {
+      // The warm start can sit in the wrong basin (a wrong fix taken, the tag moved on); the
+      // closed form needs no start.
+      Solved cold = solve(p_ref, sigma_ref, nullptr);
+      if (plausible(cold)) {
+        res = cold;
+        ok = true;
+        ++c.cold_starts;
       }
     }
-    if (static_cast<int>(problem.pairs.size()) < std::max(o.min_differences, o.solver.dim)) {
-      ++c.too_few;
-      return;
-    }
-    const Vec3* start = have_fix ? &last_p : nullptr;  // the last fix: a Newton step or two
-    const solve::Result res = o.general_solver ? solve::solve_tdoa_general(problem, o.solver, start)
-                                               : solve::solve_tdoa(problem, o.solver, start);
-    const double rms = std::sqrt(res.cost / static_cast<double>(problem.pairs.size()));
-    bool ok = res.status == SolveStatus::kOk && rms <= o.max_rms_residual;
-    if (ok && o.solver.dim == 3 &&
-        (res.p_world.z() < z_min - o.max_z_outside_m || res.p_world.z() > z_max + o.max_z_outside_m))
-      ok = false;
+    const double cov_trace = res.cov.trace();
     if (ok && have_fix && t_fix > last_t) {
       // A fix farther from the last than max_speed allows, plus four sigma of the two fixes'
       // own noise, is rejected; three in a row mean the track itself was wrong.
-      const double allowed = o.max_speed_mps * (t_fix - last_t) +
-                             4 * std::sqrt(res.cov.trace() + last_cov_trace);
+      const double allowed = o.max_speed_mps * (t_fix - last_t) + 4 * std::sqrt(cov_trace + last_cov_trace);
       if ((res.p_world - last_p).norm() > allowed && ++speed_rejects < 3) ok = false;
     }
     if (!ok) {
       ++c.rejected_fixes;
-      if (std::getenv("UWB_DTDOA_DEBUG"))
-        std::fprintf(stderr, "reject %s t %.3f status %s rms %.2f pairs %zu\n", id.c_str(), t_fix,
-                     std::string(to_string(res.status)).c_str(), rms, problem.pairs.size());
-      return;
+      if (debug)
+        std::fprintf(stderr, "reject %s t %.3f status %s rms %.2f pairs %zu p %.2f %.2f %.2f\n", id.c_str(),
+                     t_fix, std::string(to_string(res.status)).c_str(),
+                     std::sqrt(res.cost / static_cast<double>(obs.size())), obs.size(), res.p_world.x(),
+                     res.p_world.y(), res.p_world.z());
+      return DtdoaEvent::kCycle;
     }
     speed_rejects = 0;
     have_fix = true;
     last_p = res.p_world;
     last_t = t_fix;
-    last_cov_trace = res.cov.trace();
+    last_cov_trace = cov_trace;
     ++c.fixes;
-    PositionRecord pr;
-    pr.t = t_fix;
-    pr.id = id;
-    pr.x = res.p_world.x();
-    pr.y = res.p_world.y();
-    pr.z = res.p_world.z();
-    pr.cov = pack_cov(res.cov);
-    pr.status = std::string(to_string(res.status));
-    pr.n_used = res.n_used;
+    fix.t = t_fix;
+    fix.p_world = res.p_world;
+    fix.cov = res.cov;
+    fix.status = res.status;
+    fix.n_used = static_cast<int>(obs.size());
+    fix.iterations = res.iterations;
     // PDoP relative to one arrival's sigma (thesis eq. (3.8) for the correlated differences).
-    pr.pdop = std::sqrt(std::max(0.0, res.cov.trace())) / o.sigma_m;
+    fix.pdop = std::sqrt(std::max(0.0, cov_trace)) / o.sigma_m;
+    return DtdoaEvent::kFix;
+  }
+
+  struct Solved {
+    Vec3 p_world = Vec3::Zero();
+    Mat3 cov = Mat3::Zero();
+    double cost = 0;
+    int iterations = 0;
+    SolveStatus status = SolveStatus::kInvalidInput;
+  };
+
+  /// The cycle's differences (obs, against the reference at p_ref) through the shared TDoA
+  /// solver: FixedTdoa straight from obs (no TdoaProblem, nothing allocated), or
+  /// solve_tdoa_general for the benchmark's side-by-side and for more than it holds.
+  Solved solve(const Vec3& p_ref, double sigma_ref, const Vec3* start) {
+    Solved out;
+    const auto fixed = [&](auto& solver) {
+      out.status = solver.load(p_ref, sigma_ref, obs);  // options set once, in the constructor
+      if (out.status != SolveStatus::kOk) return;
+      const auto sol = solver.solve(start);
+      out.p_world = solver.to_world(sol.p);
+      out.cov.setZero();
+      out.cov.topLeftCorner(sol.cov.rows(), sol.cov.cols()) = sol.cov;
+      out.cost = sol.cost;
+      out.iterations = sol.iterations;
+      out.status = sol.status;
+    };
+    if (!o.general_solver && static_cast<int>(obs.size()) <= solve::kFixedTdoaCapacity) {
+      if (o.solver.dim == 3) fixed(fixed3);
+      else fixed(fixed2);
+      return out;
+    }
+    problem.anchors.clear();
+    problem.pairs.clear();
+    problem.anchor_sigma_m.clear();
+    problem.anchors.push_back(p_ref);
+    problem.anchor_sigma_m.push_back(sigma_ref);
+    for (const solve::FixedTdoaObs& x : obs) {
+      problem.anchors.push_back(x.anchor);
+      problem.anchor_sigma_m.push_back(x.sigma_m);
+      problem.pairs.push_back({0, static_cast<int>(problem.anchors.size() - 1), x.ddiff_m});
+    }
+    const solve::Result res = solve::solve_tdoa_general(problem, o.solver, start);
+    out.p_world = res.p_world;
+    out.cov = res.cov;
+    out.cost = res.cost;
+    out.iterations = res.iterations;
+    out.status = res.status;
+    return out;
+  }
+
+  /// The record path of close.
+  void close(std::vector<Record>& out) {
+    DtdoaFix fix;
+    const DtdoaEvent ev = close(fix);
+    emit(ev, fix, out);
+  }
+
+  /// A closed cycle as records: its tdoa records (emit_tdoa) and its position record.
+  void emit(DtdoaEvent ev, const DtdoaFix& fix, std::vector<Record>& out) const {
+    if (ev == DtdoaEvent::kNone) return;
+    if (o.emit_tdoa) {
+      for (const DtdoaDifference& d : diffs) {
+        TdoaRecord tr;
+        tr.t = d.t;
+        tr.tag = id;
+        tr.anchor_a = site.anchors[static_cast<std::size_t>(d.anchor_a)].id;
+        tr.anchor_b = site.anchors[static_cast<std::size_t>(d.anchor_b)].id;
+        tr.ddiff_m = d.ddiff_m;
+        tr.sigma_m = d.sigma_m;
+        out.emplace_back(std::move(tr));
+      }
+    }
+    if (ev != DtdoaEvent::kFix) return;
+    PositionRecord pr;
+    pr.t = fix.t;
+    pr.id = id;
+    pr.x = fix.p_world.x();
+    pr.y = fix.p_world.y();
+    pr.z = fix.p_world.z();
+    pr.cov = pack_cov(fix.cov);
+    pr.status = std::string(to_string(fix.status));
+    pr.n_used = fix.n_used;
+    pr.pdop = fix.pdop;
     out.emplace_back(std::move(pr));
   }
 };
@@ -361,6 +472,9 @@ void DtdoaTag::push(const RxRecord& r, std::vector<Record>& out) {
 }
 void DtdoaTag::push(const DtdoaFrame& f, std::vector<Record>& out) { impl_->push(f, out); }
 void DtdoaTag::flush(std::vector<Record>& out) { impl_->close(out); }
+DtdoaEvent DtdoaTag::push(const DtdoaFrame& f, DtdoaFix& fix) { return impl_->push(f, fix); }
+DtdoaEvent DtdoaTag::flush(DtdoaFix& fix) { return impl_->close(fix); }
+std::span<const DtdoaDifference> DtdoaTag::differences() const noexcept { return impl_->diffs; }
 const DtdoaCounters& DtdoaTag::counters() const noexcept { return impl_->c; }
 const std::string& DtdoaTag::id() const noexcept { return impl_->id; }
 

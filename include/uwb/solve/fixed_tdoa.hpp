@@ -37,12 +37,14 @@
 #include <limits>
 #include <optional>
 #include <span>
+#include <utility>
 
 #include "uwb/core/check.hpp"
 #include "uwb/core/status.hpp"
 #include "uwb/core/types.hpp"
 #include "uwb/solve/fixed_multilateration.hpp"
 #include "uwb/solve/detail/chan_roots.hpp"
+#include "uwb/solve/detail/small_cholesky.hpp"
 #include "uwb/solve/problem.hpp"
 
 namespace uwb::solve {
@@ -155,7 +157,22 @@ class FixedTdoa {
   SolveStatus load(const Vec3& reference, double reference_sigma_m, std::span<const FixedTdoaObs> obs,
                    const Options& opts) {
     m_ = 0;
-    if (const SolveStatus s = load_options(opts); s != SolveStatus::kOk) return s;
+    if (const SolveStatus s = set_options(opts); s != SolveStatus::kOk) return s;
+    return load(reference, reference_sigma_m, obs);
+  }
+
+  /// Takes `opts` for the loads that follow without options (a pipeline solving many problems
+  /// alike validates them once). kInvalidInput when they fail validate().
+  SolveStatus set_options(const Options& opts) {
+    const SolveStatus s = load_options(opts);
+    options_loaded_ = s == SolveStatus::kOk;
+    return s;
+  }
+
+  /// load() with the options of the last successful set_options (kInvalidInput if none).
+  SolveStatus load(const Vec3& reference, double reference_sigma_m, std::span<const FixedTdoaObs> obs) {
+    m_ = 0;
+    if (!options_loaded_) return SolveStatus::kInvalidInput;
     const auto m = static_cast<int>(obs.size());
     if (!detail::all_finite(reference) || !(reference_sigma_m > 0) || !std::isfinite(reference_sigma_m))
       return SolveStatus::kInvalidInput;
@@ -276,21 +293,35 @@ class FixedTdoa {
     return s - c_ * wx * wy;
   }
 
-  /// r = measured - predicted at x (delta space); J (optional) = d predicted / d x.
-  void evaluate(const VecD& x, VecN& r, JacN* J) const {
+  /// r = measured - predicted at x (delta space); J (optional) = d predicted / d x. With
+  /// `curv`, also what Newton's curvature needs: per anchor 1 / rho_k (0 within
+  /// kTdoaMinWeightRange_m of it: that term is left out) and the reference's unit vector and
+  /// 1 / rho_r.
+  struct Curvature {
+    VecN inv_rho;
+    VecD u_ref = VecD::Zero();
+    double inv_rho_ref = 0;
+  };
+  void evaluate(const VecD& x, VecN& r, JacN* J, Curvature* curv = nullptr) const {
     const Vec3 p = to_world(x);
     const Vec3 dr = p - ref_;
     const double rr = dr.norm();
     const Vec3 ur = rr > 0 ? Vec3(dr / rr) : Vec3::Zero();
     r.resize(m_);
     if (J) J->resize(m_, Dim);
+    if (curv) {
+      curv->inv_rho.resize(m_);
+      curv->u_ref = ur.template head<Dim>();
+      curv->inv_rho_ref = rr < detail::kTdoaMinWeightRange_m ? 0.0 : 1.0 / rr;
+    }
     for (int k = 0; k < m_; ++k) {
       const Vec3 d = p - a_.row(k).transpose();
       const double rk = d.norm();
       r(k) = delta_(k) - (rk - rr);
       if (J) {
-        const Vec3 uk = rk > 0 ? Vec3(d / rk) : Vec3::Zero();
-        J->row(k) = (uk - ur).template head<Dim>().transpose();
+        const double inv = rk > 0 ? 1.0 / rk : 0.0;
+        J->row(k) = (d * inv - ur).template head<Dim>().transpose();
+        if (curv) curv->inv_rho(k) = rk < detail::kTdoaMinWeightRange_m ? 0.0 : inv;
       }
     }
   }
@@ -301,21 +332,28 @@ class FixedTdoa {
     return quad(r, r);
   }
 
-  /// N = J^T C^-1 J and g = J^T C^-1 r.
+  /// N = J^T C^-1 J and g = J^T C^-1 r (lower triangle accumulated, then mirrored).
   void normal(const JacN& J, const VecN& r, MatD& N, VecD& g) const {
     N.setZero();
     g.setZero();
     VecD wj = VecD::Zero();
     double wr = 0;
     for (int k = 0; k < m_; ++k) {
-      const VecD jk = J.row(k).transpose();
-      N.noalias() += (winv_(k) * jk) * jk.transpose();
-      g += (winv_(k) * r(k)) * jk;
-      wj += winv_(k) * jk;
-      wr += winv_(k) * r(k);
+      const double w = winv_(k), rk = r(k);
+      double jk[Dim];
+      for (int i = 0; i < Dim; ++i) jk[i] = J(k, i);
+      for (int i = 0; i < Dim; ++i) {
+        const double wji = w * jk[i];
+        for (int j = 0; j <= i; ++j) N(i, j) += wji * jk[j];
+        g(i) += wji * rk;
+        wj(i) += wji;
+      }
+      wr += w * rk;
     }
-    N.noalias() -= (c_ * wj) * wj.transpose();
-    g -= (c_ * wr) * wj;
+    for (int i = 0; i < Dim; ++i) {
+      for (int j = 0; j <= i; ++j) N(j, i) = N(i, j) -= c_ * wj(i) * wj(j);
+      g(i) -= c_ * wr * wj(i);
+    }
   }
 
   /// The closed form (file comment; linear_impl of tdoa.cpp). On kOk, x holds the estimate.
@@ -419,15 +457,23 @@ class FixedTdoa {
   /// Levenberg-Marquardt / Newton from x (gn_impl of tdoa.cpp). Returns kOk, kMaxIterations,
   /// kDiverged or kDegenerateGeometry; x is the last accepted iterate.
   SolveStatus gn_impl(VecD& x, int& iterations) const {
-    VecN r, rn;
-    JacN J, Jn;
-    MatD N, Ad, Hn;
+    // The model at the iterate and at the trial point; an accepted step flips `cur`.
+    struct Point {
+      VecN r;
+      JacN J;
+      Curvature cv;
+    } pts[2];
+    int cur = 0;
+    MatD N, Ad, Hn, L;
     VecD g, dx, xn, diag;
-    evaluate(x, r, &J);
-    double cost = quad(r, r);
+    evaluate(x, pts[0].r, &pts[0].J, &pts[0].cv);
+    double cost = quad(pts[0].r, pts[0].r);
     double lambda = lambda0_, nu = 2.0;
     iterations = 0;
     for (int it = 0; it < max_iterations_; ++it) {
+      const VecN& r = pts[cur].r;
+      const JacN& J = pts[cur].J;
+      const Curvature& cv = pts[cur].cv;
       normal(J, r, N, g);
       const double dmax = N.diagonal().maxCoeff();
       if (!(dmax > 0) || !std::isfinite(dmax)) return SolveStatus::kDegenerateGeometry;
@@ -436,45 +482,48 @@ class FixedTdoa {
       // anchor (member k: v_k; the reference: -sum_k v_k).
       double wr = 0;
       for (int k = 0; k < m_; ++k) wr += winv_(k) * r(k);
-      Hn = N;
-      const Vec3 p = to_world(x);
-      double coef_ref = 0;
-      const auto curvature = [&](const Vec3& a, double coef) {
-        if (coef == 0) return;
-        const Vec3 dv = p - a;
-        const double rho = dv.norm();
-        if (rho < detail::kTdoaMinWeightRange_m) return;  // unbounded at an anchor: left out
-        const VecD u = (dv / rho).template head<Dim>();
-        Hn.noalias() -= (coef / rho) * (MatD::Identity() - u * u.transpose());
-      };
+      // As sum_i s_i u_i u_i^T - (sum_i s_i) I with s_i = coef_i / rho_i; u_k = J_k + u_r.
+      double coef_ref = 0, s_sum = 0;
+      MatD uu = MatD::Zero();
       for (int k = 0; k < m_; ++k) {
         const double v = winv_(k) * (r(k) - c_ * wr);
         coef_ref -= v;
-        curvature(a_.row(k).transpose(), v);
+        const double sk = v * cv.inv_rho(k);
+        const VecD uk = J.row(k).transpose() + cv.u_ref;
+        uu.noalias() += (sk * uk) * uk.transpose();
+        s_sum += sk;
       }
-      curvature(ref_, coef_ref);
-      Eigen::LLT<MatD> newton(Hn);
-      const MatD& base = (newton.info() == Eigen::Success && detail::all_finite(Hn)) ? Hn : N;
+      {
+        const double sr = coef_ref * cv.inv_rho_ref;
+        uu.noalias() += (sr * cv.u_ref) * cv.u_ref.transpose();
+        s_sum += sr;
+      }
+      Hn = N + uu;
+      Hn.diagonal().array() -= s_sum;
+      const bool newton = detail::all_finite(Hn) && detail::cholesky(Hn, L);
+      const MatD& base = newton ? Hn : N;
       for (;;) {  // inner loop: raise the damping until the step lowers the cost
         Ad = base;
         Ad.diagonal() += lambda * diag;
-        Eigen::LDLT<MatD> ldlt(Ad);
-        dx = ldlt.solve(g);
         ++iterations;
+        // base is positive (semi-)definite and diag > 0: a failed factorisation is rounding
+        // on a degenerate problem.
+        if (!detail::cholesky(Ad, L)) return SolveStatus::kDegenerateGeometry;
+        dx = detail::cholesky_solve(L, g);
         if (!detail::all_finite(dx)) return SolveStatus::kDegenerateGeometry;
         xn = x + dx;
         if (dx.norm() < step_tol_) {
           x = xn;
           return SolveStatus::kOk;
         }
-        evaluate(xn, rn, &Jn);
-        const double cost_n = quad(rn, rn);
+        Point& trial = pts[1 - cur];
+        evaluate(xn, trial.r, &trial.J, &trial.cv);
+        const double cost_n = quad(trial.r, trial.r);
         // A step whose predicted decrease is below the cost's rounding is taken as it is (as in
         // tdoa.cpp): there the comparison is decided by rounding.
         if (cost_n <= cost || 0.5 * dx.dot(g) <= detail::kTdoaCostRounding * (cost + m_)) {
           x = xn;
-          r.swap(rn);
-          J.swap(Jn);
+          cur = 1 - cur;
           cost = cost_n;
           lambda = std::max(lambda / 3.0, 1e-15);
           nu = 2.0;
@@ -505,13 +554,17 @@ class FixedTdoa {
       MatD N;
       VecD g;
       normal(J, r, N, g);
-      Eigen::LLT<MatD> llt(N);
-      if (llt.info() == Eigen::Success && llt.rcond() >= rcond_min_) {
-        out.cov = llt.solve(MatD::Identity());
-        out.p = x;
-        out.cost = quad(r, r);
-        out.status = st;
-        if (detail::all_finite(out.cov)) return out;
+      // cov = N^-1 by Cholesky; the geometry is degenerate when N is not positive definite or
+      // its reciprocal 1-norm condition, exact at this size, is below the option's bound.
+      MatD L;
+      if (detail::cholesky(N, L)) {
+        out.cov = detail::cholesky_inverse(L);
+        if (1.0 / (detail::norm1(N) * detail::norm1(out.cov)) >= rcond_min_) {
+          out.p = x;
+          out.cost = quad(r, r);
+          out.status = st;
+          if (detail::all_finite(out.cov)) return out;
+        }
       }
       st = SolveStatus::kDegenerateGeometry;
     }
@@ -531,6 +584,7 @@ class FixedTdoa {
   double step_tol_ = 1e-9, lambda0_ = 1e-3, max_distance_ = 1e6, rcond_min_ = 1e-10;
   bool planar_ = false;
   double z_fixed_ = 0;
+  bool options_loaded_ = false;
 };
 
 /// solve_tdoa through FixedTdoa<opts.dim, kFixedTdoaCapacity> when FixedTdoa::fits(problem)

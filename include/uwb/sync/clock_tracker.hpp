@@ -14,8 +14,11 @@
 /// rebooted), restarts the fit. Each event is counted.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
-#include <deque>
+#include <vector>
+
+#include "uwb/core/ticks.hpp"
 
 namespace uwb::sync {
 
@@ -52,24 +55,37 @@ class ClockTracker {
   double local_of(std::int64_t remote) const noexcept;
   /// Remote ticks elapsed from remote stamp `remote_ref` to the event the local clock stamped
   /// `local` (an interval, may be negative), from the fit.
-  double remote_since(std::int64_t remote_ref, std::int64_t local) const noexcept;
+  double remote_since(std::int64_t remote_ref, std::int64_t local) const noexcept {
+    const double y = last_y_ + static_cast<double>(diff(local, last_local_));
+    const double x_ref = last_x_ + static_cast<double>(diff(remote_ref, last_remote_));
+    return (y - intercept_) * inv_rate_ - x_ref;
+  }
   /// Elapsed remote ticks for an elapsed local interval of `local_ticks`.
-  double remote_interval(double local_ticks) const noexcept { return local_ticks / rate_; }
+  double remote_interval(double local_ticks) const noexcept { return local_ticks * inv_rate_; }
 
   const ClockTrackerCounters& counters() const noexcept { return c_; }
   void reset();
 
  private:
   void refit();
-  std::int64_t diff(std::int64_t later, std::int64_t earlier) const noexcept;
+  std::int64_t diff(std::int64_t later, std::int64_t earlier) const noexcept {
+    return signed_tick_diff(later, earlier, o_.bits);
+  }
 
   ClockTrackerOptions o_;
   std::int64_t modulus_;
+  double window_ticks_, max_gap_ticks_;  // the options in ticks
   // Window of pairs in unwrapped ticks relative to the first pair's stamps (origin).
   struct Pair {
     double x, y;  // remote, local (unwrapped, from the origin)
   };
-  std::deque<Pair> win_;
+  // The window as a ring buffer (grown by doubling, never shrunk): front at head_, size n_.
+  std::vector<Pair> ring_;
+  std::size_t head_ = 0;
+  const Pair& front() const noexcept { return ring_[head_]; }
+  const Pair& back() const noexcept { return ring_[(head_ + static_cast<std::size_t>(n_) - 1) & (ring_.size() - 1)]; }
+  void push_back(const Pair& p);
+  void pop_front() noexcept;
   // Running sums over the window, relative to (ref_x_, ref_y_), so a refit costs O(1); they
   // are rebuilt from the window every kRebuildEvery removals to shed rounding.
   double ref_x_ = 0, ref_y_ = 0, sx_ = 0, sy_ = 0, sxx_ = 0, sxy_ = 0;
@@ -81,6 +97,7 @@ class ClockTracker {
   double last_x_ = 0, last_y_ = 0;                     // unwrapped of the newest pair
   int n_ = 0;
   double rate_ = 1, intercept_ = 0;  // y = intercept + rate x
+  double inv_rate_ = 1;              // 1 / rate_
   ClockTrackerCounters c_;
 };
 

@@ -26,10 +26,12 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
 #include "uwb/core/records.hpp"
+#include "uwb/core/status.hpp"
 #include "uwb/solve/problem.hpp"
 #include "uwb/sync/clock_tracker.hpp"
 
@@ -45,7 +47,10 @@ struct DtdoaOptions {
   /// Sigma of one node's arrival [m] (a difference: sqrt 2 this). Four stamps of 0.45 ns
   /// jitter (thesis 2.5.2) make c sigma_eta sqrt 2 = 0.19 m per difference, i.e. 0.135 m here.
   double sigma_m = 0.135;
-  solve::Options solver;              ///< dim, known height, iterations
+  /// dim, known height, iterations. The step tolerance defaults to 10 um, not the solver's
+  /// 1 nm: a DW1000 tick is 4.7 mm of light, and Newton's last step squares the error, so a
+  /// 10 um step leaves the estimate nanometres from the minimum one solver iteration sooner.
+  solve::Options solver{.step_tolerance_m = 1e-5};
   int min_differences = 3;            ///< fewer in a cycle: no fix (needs dim differences at least)
   double max_speed_mps = 10;          ///< a fix implying more since the last one is rejected
   double max_rms_residual = 4;        ///< whitened RMS residual above this: rejected
@@ -70,7 +75,9 @@ struct DtdoaCounters {
   std::uint64_t duplicates = 0;       ///< a (sender, seq) seen twice in a cycle
   std::uint64_t stale = 0;            ///< frames of a cycle already closed
   std::uint64_t clock_resets = 0;     ///< clock trackers restarted (jump, reboot, long gap)
-  std::uint64_t rejected_fixes = 0;   ///< solver status not ok, residual or speed gate
+  std::uint64_t rejected_fixes = 0;   ///< solver status not ok, residual, height or speed gate
+  std::uint64_t cold_starts = 0;      ///< fixes recovered by a closed-form start after the
+                                      ///< warm-started solve failed the gates
   void add(const DtdoaCounters& o);
 };
 
@@ -89,6 +96,29 @@ struct DtdoaFrame {
 /// Decodes an rx record against `site`.
 DtdoaFrame decode_frame(const RxRecord& r, const Site& site);
 
+/// A fix of the fast path (no strings): what a `position` record carries, by value.
+struct DtdoaFix {
+  double t = 0;                   ///< the cycle's first frame heard [s, stream time]
+  Vec3 p_world = Vec3::Zero();    ///< in 2-D: z = the known height
+  Mat3 cov = Mat3::Zero();        ///< [m^2]; unsolved rows / columns zero
+  SolveStatus status = SolveStatus::kOk;
+  int n_used = 0;                 ///< differences solved
+  int iterations = 0;             ///< solver iterations
+  double pdop = 0;                ///< sqrt(trace cov) / sigma_m (thesis eq. (3.8))
+};
+
+/// One eq. (2.46) difference of a closed cycle: d(tag, anchor b) - d(tag, anchor a), by site
+/// index (a is the cycle's reference).
+struct DtdoaDifference {
+  double t = 0;                   ///< the first frame of anchor b heard in the cycle [s]
+  int anchor_a = -1, anchor_b = -1;
+  double ddiff_m = 0;
+  double sigma_m = 0;
+};
+
+/// What a push did: nothing yet, closed a cycle without an accepted fix, or with one.
+enum class DtdoaEvent : unsigned char { kNone, kCycle, kFix };
+
 /// The pipeline of one tag. Feed it the rx records it received (r.rx == its id), in time order.
 class DtdoaTag {
  public:
@@ -102,6 +132,15 @@ class DtdoaTag {
   void push(const DtdoaFrame& f, std::vector<Record>& out);
   /// Closes the open cycle.
   void flush(std::vector<Record>& out);
+
+  /// The fast path, with no records built: on kFix the fix of the cycle this frame closed is
+  /// in `fix`; on kCycle or kFix that cycle's differences are in differences() until the next
+  /// cycle closes. Options::emit_tdoa does not apply (the differences are always kept).
+  DtdoaEvent push(const DtdoaFrame& f, DtdoaFix& fix);
+  /// Closes the open cycle (fast path).
+  DtdoaEvent flush(DtdoaFix& fix);
+  /// The differences of the cycle closed last.
+  std::span<const DtdoaDifference> differences() const noexcept;
   const DtdoaCounters& counters() const noexcept;
   const std::string& id() const noexcept;
 
