@@ -206,5 +206,96 @@ TEST(Dtdoa, PacketLossAndARebootKeepAvailabilityAndAccuracy) {
   EXPECT_GE(lossy.counters.clock_resets, 1u);
 }
 
+// The fast path (decoded frames in, DtdoaFix out) is the record path without the records: the
+// same fixes, bit for bit, and the same differences as the tdoa records.
+TEST(Dtdoa, FastPathGivesTheRecordPathsFixesAndDifferences) {
+  const std::uint64_t seed = 21;
+  SCOPED_TRACE("seed " + std::to_string(seed));
+  const sim::Scenario s = lab("hanyang", 0.45e-9, 3, seed);
+  const std::vector<Record> recs = simulate(s);
+  const Site site = site_of(s);
+  DtdoaEngine engine(site, {});
+  std::vector<Record> out;
+  for (const Record& r : recs) engine.push(r, out);
+  engine.flush(out);
+  std::map<std::string, DtdoaTag> tags;
+  std::vector<std::pair<std::string, DtdoaFix>> fixes;
+  std::vector<std::pair<std::string, DtdoaDifference>> diffs;
+  const auto take = [&](const std::string& id, DtdoaTag& tag, DtdoaEvent ev, const DtdoaFix& fix) {
+    if (ev == DtdoaEvent::kNone) return;
+    for (const DtdoaDifference& d : tag.differences()) diffs.emplace_back(id, d);
+    if (ev == DtdoaEvent::kFix) fixes.emplace_back(id, fix);
+  };
+  for (const Record& r : recs) {
+    const auto* rx = std::get_if<RxRecord>(&r);
+    if (!rx || site.find(rx->rx) >= 0) continue;
+    auto it = tags.try_emplace(rx->rx, rx->rx, site, DtdoaOptions{}).first;
+    DtdoaFix fix;
+    take(rx->rx, it->second, it->second.push(decode_frame(*rx, site), fix), fix);
+  }
+  for (auto& [id, tag] : tags) {
+    DtdoaFix fix;
+    take(id, tag, tag.flush(fix), fix);
+  }
+  // The engine's output, per tag in order (records of different tags interleave differently).
+  std::map<std::string, std::vector<const PositionRecord*>> pos;
+  std::map<std::string, std::vector<const TdoaRecord*>> td;
+  for (const Record& r : out) {
+    if (const auto* p = std::get_if<PositionRecord>(&r)) pos[p->id].push_back(p);
+    if (const auto* t = std::get_if<TdoaRecord>(&r)) td[t->tag].push_back(t);
+  }
+  std::map<std::string, std::size_t> next_pos, next_td;
+  ASSERT_GT(fixes.size(), 400u);
+  for (const auto& [id, f] : fixes) {
+    const std::size_t k = next_pos[id]++;
+    ASSERT_LT(k, pos[id].size()) << id;
+    const PositionRecord& p = *pos[id][k];
+    EXPECT_EQ(p.t, f.t);
+    EXPECT_EQ(Vec3(p.x, p.y, p.z), f.p_world);
+    EXPECT_EQ(p.cov, pack_cov(f.cov));
+    EXPECT_EQ(p.n_used, f.n_used);
+    EXPECT_EQ(*p.pdop, f.pdop);
+  }
+  for (const auto& [id, d] : diffs) {
+    const std::size_t k = next_td[id]++;
+    ASSERT_LT(k, td[id].size()) << id;
+    const TdoaRecord& t = *td[id][k];
+    EXPECT_EQ(t.anchor_a, site.anchors[static_cast<std::size_t>(d.anchor_a)].id);
+    EXPECT_EQ(t.anchor_b, site.anchors[static_cast<std::size_t>(d.anchor_b)].id);
+    EXPECT_EQ(t.ddiff_m, d.ddiff_m);
+    EXPECT_EQ(*t.sigma_m, d.sigma_m);
+  }
+  for (const auto& [id, v] : pos) EXPECT_EQ(next_pos[id], v.size()) << id;
+  for (const auto& [id, v] : td) EXPECT_EQ(next_td[id], v.size()) << id;
+}
+
+// A warm start from the last fix can land in the wrong basin (in 3-D under this array, the
+// mirror branch below the floor). Those cycles are solved again from the closed form. Many
+// static tags in 3-D with the hanyang channel, over six seeds: such cycles are rare (seed 4
+// holds one, a tag in A4's corner), so a broken restart shows as no cold start at all; and no
+// seed loses more than 0.5 % of its fixes to the gates.
+TEST(Dtdoa, AWarmStartInTheWrongBasinIsRetriedFromTheClosedForm) {
+  std::uint64_t cold = 0;
+  for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    sim::Scenario s = lab("hanyang", 0.45e-9, 2, seed);
+    sim::Rng rng(seed, "tags");
+    for (int i = 0; i < 40; ++i) {
+      sim::Device d = s.devices[static_cast<std::size_t>(s.find_device("P1"))];
+      d.id = std::string("Q").append(std::to_string(i));
+      d.trajectory = sim::make_static(Vec3(rng.uniform(1, 11), rng.uniform(1, 8), rng.uniform(0.8, 2)));
+      s.devices.push_back(d);
+    }
+    const Score sc = run(s, simulate(s));
+    std::printf("seed %llu, 43 tags, 3-D: %zu fixes, %llu cold starts, %llu rejected, RMSE %.3f m\n",
+                static_cast<unsigned long long>(seed), sc.fixes,
+                static_cast<unsigned long long>(sc.counters.cold_starts),
+                static_cast<unsigned long long>(sc.counters.rejected_fixes), sc.rmse);
+    EXPECT_LE(sc.counters.rejected_fixes, sc.fixes / 200);
+    cold += sc.counters.cold_starts;
+  }
+  EXPECT_GE(cold, 1u);
+}
+
 }  // namespace
 }  // namespace uwb::sync
