@@ -1,10 +1,12 @@
-// The DTDoA tag pipeline's speed (issue: >= 1,000,000 fixes per second per core): rx records
-// in memory -> uwb::sync::DtdoaEngine -> position records, timed, beside the same pipeline on
-// the general (dynamic-size) TDoA solver in the same run. The records come from the simulator:
+// The DTDoA tag pipeline's speed (issue: >= 1,000,000 fixes per second per core), four ways in
+// the same run: the fast path (decoded frames -> DtdoaTag -> DtdoaFix values); decoded frames
+// -> position records; rx records in memory -> uwb::sync::DtdoaEngine -> position records; and
+// that on the general (dynamic-size) TDoA solver. The records come from the simulator:
 // the thesis lab (master + 5 anchors, 3 ms slots, 1.1 ms pair gap), static tags spread over
 // the room, hanyang channel, 0.45 ns jitter.
 //
-//   uwb_dtdoa_rate [--tags N] [--seconds S] [--seed N] [--height] [--profile ROUNDS]
+//   uwb_dtdoa_rate [--tags N] [--seconds S] [--seed N] [--height] [--rounds N] [--profile ROUNDS]
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -22,6 +24,7 @@ struct Args {
   double seconds = 5;
   std::uint64_t seed = 1;
   bool height = false;
+  int rounds = 5;           // timed rounds after a warm-up; the best of each path is reported
   int profile_rounds = 0;  // > 0: only the decoded-frames path, this many times (for perf)
 };
 
@@ -41,8 +44,9 @@ Args parse(int argc, char** argv) {
     else if (k == "--seed") a.seed = std::strtoull(next(), nullptr, 10);
     else if (k == "--height") a.height = true;
     else if (k == "--profile") a.profile_rounds = std::atoi(next());
+    else if (k == "--rounds") a.rounds = std::max(1, std::atoi(next()));
     else {
-      std::fprintf(stderr, "usage: uwb_dtdoa_rate [--tags N] [--seconds S] [--seed N] [--height] [--profile ROUNDS]\n");
+      std::fprintf(stderr, "usage: uwb_dtdoa_rate [--tags N] [--seconds S] [--seed N] [--height] [--rounds N] [--profile ROUNDS]\n");
       std::exit(k == "--help" || k == "-h" ? 0 : 2);
     }
   }
@@ -182,23 +186,32 @@ int main(int argc, char** argv) {
     std::printf("  fast path only: %.2f us/fix over %d rounds\n", 1e6 * secs / fixes, a.profile_rounds);
     return 0;
   }
-  for (int round = 0; round < 2; ++round) {  // the second round is the one to read (warm)
-    const Run fixed = time_pipeline(site, recs, o);
-    const Run gen = time_pipeline(site, recs, general);
-    const Run fr = time_frames(site, frames, a.tags, o);
-    const Run fast = time_fast(site, frames, a.tags, o);
+  // Interleaved rounds (the first a warm-up); each path's best round is reported, which on a
+  // shared machine is the one least disturbed by other work.
+  Run fixed, gen, fr, fast;
+  const auto best = [](Run& b, const Run& r) {
+    if (b.fixes == 0 || r.seconds < b.seconds) b = r;
+  };
+  for (int round = 0; round <= a.rounds; ++round) {
+    const Run f1 = time_pipeline(site, recs, o), g1 = time_pipeline(site, recs, general);
+    const Run r1 = time_frames(site, frames, a.tags, o), q1 = time_fast(site, frames, a.tags, o);
     if (round == 0) continue;
-    std::printf("  fast path (frames -> fixes):  %zu fixes in %.3f s = %.0f fixes/s (%.2f us/fix, %.2f solver iterations/fix, %llu rejected)\n",
-                fast.fixes, fast.seconds, fast.fixes / fast.seconds, 1e6 * fast.seconds / fast.fixes,
-                fast.iterations / static_cast<double>(fast.fixes), static_cast<unsigned long long>(fast.rejected));
-    std::printf("  decoded frames, fixed solver: %zu fixes in %.3f s = %.0f fixes/s (%.2f us/fix)\n",
-                fr.fixes, fr.seconds, fr.fixes / fr.seconds, 1e6 * fr.seconds / fr.fixes);
-    std::printf("  pipeline, fixed-size solver:  %zu fixes in %.3f s = %.0f fixes/s (%.2f us/fix)\n",
-                fixed.fixes, fixed.seconds, fixed.fixes / fixed.seconds, 1e6 * fixed.seconds / fixed.fixes);
-    std::printf("  pipeline, general solver:     %zu fixes in %.3f s = %.0f fixes/s (%.2f us/fix)\n",
-                gen.fixes, gen.seconds, gen.fixes / gen.seconds, 1e6 * gen.seconds / gen.fixes);
-    std::printf("  ratio fixed / general: %.2fx; decoded frames / records: %.2fx\n",
-                gen.seconds / fixed.seconds, fixed.seconds / fr.seconds);
+    best(fixed, f1);
+    best(gen, g1);
+    best(fr, r1);
+    best(fast, q1);
   }
+  std::printf("  best of %d rounds:\n", a.rounds);
+  std::printf("  fast path (frames -> fixes):  %zu fixes in %.3f s = %.0f fixes/s (%.2f us/fix, %.2f solver iterations/fix, %llu rejected)\n",
+              fast.fixes, fast.seconds, fast.fixes / fast.seconds, 1e6 * fast.seconds / fast.fixes,
+              fast.iterations / static_cast<double>(fast.fixes), static_cast<unsigned long long>(fast.rejected));
+  std::printf("  frames -> position records:   %zu fixes in %.3f s = %.0f fixes/s (%.2f us/fix)\n",
+              fr.fixes, fr.seconds, fr.fixes / fr.seconds, 1e6 * fr.seconds / fr.fixes);
+  std::printf("  records, fixed-size solver:   %zu fixes in %.3f s = %.0f fixes/s (%.2f us/fix)\n",
+              fixed.fixes, fixed.seconds, fixed.fixes / fixed.seconds, 1e6 * fixed.seconds / fixed.fixes);
+  std::printf("  records, general solver:      %zu fixes in %.3f s = %.0f fixes/s (%.2f us/fix)\n",
+              gen.fixes, gen.seconds, gen.fixes / gen.seconds, 1e6 * gen.seconds / gen.fixes);
+  std::printf("  ratios: records fixed / general %.2fx; fast path / records %.2fx; fast path / frames -> records %.2fx\n",
+              gen.seconds / fixed.seconds, fixed.seconds / fast.seconds, fr.seconds / fast.seconds);
   return 0;
 }

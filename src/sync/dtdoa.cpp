@@ -480,14 +480,19 @@ const std::string& DtdoaTag::id() const noexcept { return impl_->id; }
 
 DtdoaEngine::DtdoaEngine(const Site& site, DtdoaOptions opts) : site_(site), opts_(std::move(opts)) {
   validate(opts_, site_);
+  for (std::size_t i = 0; i < site_.anchors.size(); ++i)
+    anchor_index_.emplace(site_.anchors[i].id, static_cast<int>(i));
 }
 
 void DtdoaEngine::push(const Record& r, std::vector<Record>& out) {
   const auto* rx = std::get_if<RxRecord>(&r);
-  if (!rx || site_.find(rx->rx) >= 0) return;  // only what tags hear
-  auto it = tags_.find(rx->rx);
-  if (it == tags_.end()) it = tags_.emplace(rx->rx, DtdoaTag(rx->rx, site_, opts_)).first;
-  it->second.push(*rx, out);
+  if (!rx || anchor_index_.contains(rx->rx)) return;  // only what tags hear
+  auto it = tag_index_.find(rx->rx);
+  if (it == tag_index_.end()) {
+    DtdoaTag& tag = tags_.emplace(rx->rx, DtdoaTag(rx->rx, site_, opts_)).first->second;
+    it = tag_index_.emplace(rx->rx, &tag).first;
+  }
+  it->second->push(decode_frame(*rx, site_), out);
 }
 
 void DtdoaEngine::flush(std::vector<Record>& out) {

@@ -28,6 +28,8 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <string_view>
+#include <unordered_map>
 #include <vector>
 
 #include "uwb/core/records.hpp"
@@ -162,9 +164,16 @@ class DtdoaEngine {
   std::map<std::string, DtdoaCounters> per_tag() const;
 
  private:
+  struct StringHash {
+    using is_transparent = void;
+    std::size_t operator()(std::string_view s) const noexcept { return std::hash<std::string_view>{}(s); }
+  };
   const Site site_;
   DtdoaOptions opts_;
-  std::map<std::string, DtdoaTag, std::less<>> tags_;
+  std::map<std::string, DtdoaTag, std::less<>> tags_;  // ordered: flush and per_tag by id
+  // Hash lookups for the per-record routing (map nodes do not move).
+  std::unordered_map<std::string, DtdoaTag*, StringHash, std::equal_to<>> tag_index_;
+  std::unordered_map<std::string, int, StringHash, std::equal_to<>> anchor_index_;
 };
 
 /// Throws std::invalid_argument naming the field; also checks the master exists in `site`.
