@@ -44,6 +44,8 @@ struct DemoArgs {
   std::optional<std::uint64_t> seed;
   std::optional<double> sigma_m;   ///< per-arrival sigma for the pipeline (default: DtdoaOptions')
   std::optional<double> height_m;  ///< known tag height: solve x, y only
+  bool track = false;              ///< the constant-velocity tracking filter on every tag
+  std::optional<double> track_q;   ///< its acceleration density [m^2/s^3]
   std::string out = ".";
   bool quiet = false;
 };
@@ -225,6 +227,8 @@ int run_demo(const DemoArgs& a) {
   opts.master = master;
   opts.emit_tdoa = false;  // the demo stores positions; `uwbkit dtdoa` writes the differences
   if (a.sigma_m) opts.sigma_m = *a.sigma_m;
+  opts.track.enabled = a.track;
+  if (a.track_q) opts.track.q_m2ps3 = *a.track_q;
   if (a.height_m) {
     opts.solver.dim = 2;
     opts.solver.known_height_m = a.height_m;
@@ -235,9 +239,10 @@ int run_demo(const DemoArgs& a) {
   const std::uint64_t seed = a.seed.value_or(s.seed);
   if (!a.quiet)
     std::printf("uwbkit demo: %s (seed %llu): %zu anchors, %zu tags, %.3g s of DTDoA; %s solve, "
-                "sigma %.3g m per arrival\n",
+                "sigma %.3g m per arrival%s\n",
                 s.name.c_str(), static_cast<unsigned long long>(seed), site.anchors.size(), tag_ids.size(),
-                s.duration_s, a.height_m ? "2-D (known height)" : "3-D", opts.sigma_m);
+                s.duration_s, a.height_m ? "2-D (known height)" : "3-D", opts.sigma_m,
+                a.track ? "; positions from the constant-velocity tracking filter" : "");
 
   // ---- simulate, and run every tag's pipeline on the fly (nothing but positions is kept)
   std::map<std::string, TagTrack> tracks;
@@ -334,6 +339,7 @@ int run_demo(const DemoArgs& a) {
     store.set_summary("cycle_s", cycle_s);
     store.set_summary("solve", a.height_m ? "2-D, known height" : "3-D");
     store.set_summary("sigma_m", opts.sigma_m);
+    store.set_summary("tracking", a.track ? "constant velocity" : "off");
     store.set_summary("fixes", static_cast<double>(n_fixes));
     store.set_summary("availability", avail);
     store.set_summary("update_rate_hz", static_cast<double>(n_fixes) / s.duration_s / static_cast<double>(tag_ids.size()));
@@ -408,6 +414,9 @@ const Command kDemo{
       sub.add_option("--seed", a->seed, "Seed (overrides the scenario's)");
       sub.add_option("--sigma", a->sigma_m, "Sigma of one arrival given to the pipeline [m] (default: the engine's, DtdoaOptions::sigma_m)")
           ->check(CLI::PositiveNumber);
+      sub.add_flag("--track", a->track, "Positions from the constant-velocity tracking filter over each tag's fixes (docs/dtdoa.md)");
+      sub.add_option("--track-q", a->track_q, "Tracking filter acceleration density [m^2/s^3] (default 1)")
+          ->check(CLI::NonNegativeNumber);
       sub.add_option("--height", a->height_m, "Known tag height [m]: solve x, y with z fixed (default: 3-D)");
       sub.add_option("-o,--out", a->out, "Output folder (created): demo.sqlite, positions.csv, truth.csv, demo.png")
           ->capture_default_str();

@@ -28,7 +28,11 @@ void print_counters(const uwb::sync::DtdoaCounters& c, std::ostream& os) {
      << " clock resets, " << c.no_master << " cycles without the master, " << c.no_sync
      << " frames before their clock fit, " << c.too_few << " cycles with too few differences, "
      << c.rejected_fixes << " rejected fixes, " << c.cold_starts
-     << " fixes recovered by a closed-form restart\n";
+     << " fixes recovered by a closed-form restart";
+  if (c.track_gated || c.track_reopened || c.track_restarts)
+    os << "; tracking filter: " << c.track_gated << " fixes gated, " << c.track_reopened << " re-opens, "
+       << c.track_restarts << " restarts";
+  os << "\n";
 }
 
 int run_dtdoa(DtdoaArgs a) {
@@ -97,6 +101,11 @@ const Command kDtdoa{
       sub.add_option("--bits", a->opts.anchor_sync.bits, "Stamp width on air: 40 or 32")
           ->check(CLI::IsMember({32, 40}))
           ->each([a](const std::string&) { a->opts.tag_sync.bits = a->opts.anchor_sync.bits; });
+      sub.add_flag("--track", a->opts.track.enabled,
+                   "Write the constant-velocity tracking filter's estimate at each fix (docs/dtdoa.md)");
+      sub.add_option("--track-q", a->opts.track.q_m2ps3, "Tracking filter acceleration density [m^2/s^3]")
+          ->check(CLI::NonNegativeNumber)
+          ->capture_default_str();
       sub.add_flag("--lenient", a->lenient, "Skip bad input lines (counted) instead of stopping");
       sub.callback([a, &exit_code] { exit_code = run_dtdoa(*a); });
     }};

@@ -1,2 +1,2 @@
 file(GLOB UWB_SYNC_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-uwb_module(NAME sync SOURCES ${UWB_SYNC_SOURCES} DEPS uwb::solve)
+uwb_module(NAME sync SOURCES ${UWB_SYNC_SOURCES} DEPS uwb::solve uwb::filter)

@@ -297,5 +297,35 @@ TEST(Dtdoa, AWarmStartInTheWrongBasinIsRetriedFromTheClosedForm) {
   EXPECT_GE(cold, 1u);
 }
 
+// The tracking filter (options track): on tags walking a figure-8, a line and a Z at 1-1.2 m/s in
+// 2-D with the hanyang channel it lowers the RMSE against the raw fixes of the same records
+// (0.060 -> 0.051 m: the random part goes, the channel's range bias, about 0.05 m here, stays;
+// with q from 0.3 to 10 the figure is the same), and its gate is rarely hit.
+TEST(Dtdoa, TrackingFilterLowersTheErrorOfWalkingTags) {
+  const std::uint64_t seed = 41;
+  SCOPED_TRACE("seed " + std::to_string(seed));
+  sim::Scenario s = lab("hanyang", 0.45e-9, 10, seed);
+  s.devices[static_cast<std::size_t>(s.find_device("P1"))].trajectory =
+      sim::make_figure8(Vec3(6, 4.5, 1.2), 3.5, 2.5, 20);
+  s.devices[static_cast<std::size_t>(s.find_device("P2"))].trajectory =
+      sim::make_line(Vec3(2, 2, 1.2), Vec3(10, 7, 1.2), 1.0, true);
+  s.devices[static_cast<std::size_t>(s.find_device("P3"))].trajectory =
+      sim::make_zshape(Vec3(6, 4.5, 1.2), 4, 3, 1.2);
+  const std::vector<Record> recs = simulate(s);
+  DtdoaOptions raw;
+  raw.solver.dim = 2;
+  raw.solver.known_height_m = 1.2;
+  raw.solver.step_tolerance_m = 1e-5;
+  DtdoaOptions tracked = raw;
+  tracked.track.enabled = true;
+  const Score a = run(s, recs, raw), b = run(s, recs, tracked);
+  std::printf("2-D, walking tags: raw fixes RMSE %.3f m, tracked %.3f m (%zu fixes; gated %llu, re-opened %llu)\n",
+              a.rmse, b.rmse, b.fixes, static_cast<unsigned long long>(b.counters.track_gated),
+              static_cast<unsigned long long>(b.counters.track_reopened));
+  EXPECT_EQ(a.fixes, b.fixes);
+  EXPECT_LT(b.rmse, 0.9 * a.rmse);
+  EXPECT_LT(static_cast<double>(b.counters.track_gated), 0.01 * static_cast<double>(b.fixes));
+}
+
 }  // namespace
 }  // namespace uwb::sync

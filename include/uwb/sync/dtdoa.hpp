@@ -34,10 +34,26 @@
 
 #include "uwb/core/records.hpp"
 #include "uwb/core/status.hpp"
+#include "uwb/filter/kalman_options.hpp"
+#include "uwb/filter/update.hpp"
 #include "uwb/solve/problem.hpp"
 #include "uwb/sync/clock_tracker.hpp"
 
 namespace uwb::sync {
+
+/// The optional tracking filter over a tag's fixes: a linear Kalman filter
+/// (uwb::filter::KalmanFilter) with the constant-velocity model (uwb::model::ConstantVelocity,
+/// white acceleration of density q) and each fix as a position measurement with the fix's own
+/// covariance; the filter's chi-square gate and re-open rule (filter::GateOptions) guard it.
+struct DtdoaTracking {
+  bool enabled = false;
+  /// Acceleration spectral density [m^2/s^3]: sqrt(q dt) is the velocity change expected over
+  /// dt. 1 suits walking people (about 1 m/s of change over a second).
+  double q_m2ps3 = 1.0;
+  double initial_speed_sigma_mps = 1.5;  ///< velocity prior at a (re)start [m/s]
+  double max_gap_s = 2.0;                ///< a longer gap between fixes restarts from the fix
+  filter::KalmanOptions kalman;          ///< gate (probability 0.999) and re-open rule
+};
 
 struct DtdoaOptions {
   std::string master;                 ///< the master's id (default: the site anchor with role master)
@@ -59,6 +75,7 @@ struct DtdoaOptions {
   /// 3-D fixes more than this below the lowest or above the highest anchor are rejected (the
   /// mirror branch of a TDoA solution under a flat array lands metres below the floor).
   double max_z_outside_m = 2.5;
+  DtdoaTracking track;                ///< the optional constant-velocity tracking filter
   bool emit_tdoa = true;              ///< also write the `tdoa` records
   bool general_solver = false;        ///< use solve_tdoa_general, not the fixed-size path
                                       ///< (for the benchmark's side-by-side)
@@ -80,6 +97,9 @@ struct DtdoaCounters {
   std::uint64_t rejected_fixes = 0;   ///< solver status not ok, residual, height or speed gate
   std::uint64_t cold_starts = 0;      ///< fixes recovered by a closed-form start after the
                                       ///< warm-started solve failed the gates
+  std::uint64_t track_gated = 0;      ///< fixes the tracking filter's gate held out
+  std::uint64_t track_reopened = 0;   ///< ... and re-opens after a run of them (a true jump)
+  std::uint64_t track_restarts = 0;   ///< filter restarts after a gap of more than max_gap_s
   void add(const DtdoaCounters& o);
 };
 
@@ -107,6 +127,12 @@ struct DtdoaFix {
   int n_used = 0;                 ///< differences solved
   int iterations = 0;             ///< solver iterations
   double pdop = 0;                ///< sqrt(trace cov) / sigma_m (thesis eq. (3.8))
+  /// With DtdoaOptions::track: the filter's estimate after this fix (else false and zeros).
+  bool tracked = false;
+  Vec3 p_track = Vec3::Zero();    ///< in 2-D: z = the known height
+  Mat3 cov_track = Mat3::Zero();  ///< position covariance of the estimate [m^2]
+  Vec3 v_track = Vec3::Zero();    ///< velocity [m/s]
+  filter::UpdateStatus track_status = filter::UpdateStatus::kAccepted;  ///< of this fix's update
 };
 
 /// One eq. (2.46) difference of a closed cycle: d(tag, anchor b) - d(tag, anchor a), by site
