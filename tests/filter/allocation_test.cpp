@@ -1,5 +1,11 @@
 // The filters' steps allocate nothing (fixed-size Eigen storage; the particle filter sizes its
 // buffers once). Counts global operator new calls around predict / update.
+//
+// GCC 12 flags the replaced operator delete's free() as mismatched with the replaced operator
+// new's malloc() once both are inlined into gtest's code (a false positive: they do pair up).
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+#endif
 #include <gtest/gtest.h>
 
 #include <atomic>
