@@ -1,5 +1,6 @@
-// The DTDoA tag pipeline's speed (issue: >= 1,000,000 fixes per second per core), four ways in
-// the same run: the fast path (decoded frames -> DtdoaTag -> DtdoaFix values); decoded frames
+// The DTDoA tag pipeline's speed (issue: >= 1,000,000 fixes per second per core), five ways in
+// the same run: the fast path (decoded frames -> DtdoaTag -> DtdoaFix values), with the anchor
+// clock fits shared by the tags (as DtdoaEngine does) and per tag; decoded frames
 // -> position records; rx records in memory -> uwb::sync::DtdoaEngine -> position records; and
 // that on the general (dynamic-size) TDoA solver. The records come from the simulator:
 // the thesis lab (master + 5 anchors, 3 ms slots, 1.1 ms pair gap), static tags spread over
@@ -91,7 +92,8 @@ Run time_frames(const Site& site, const std::vector<std::pair<int, sync::DtdoaFr
   o.emit_tdoa = false;
   std::vector<sync::DtdoaTag> pipes;
   pipes.reserve(static_cast<std::size_t>(tags));
-  for (int i = 0; i < tags; ++i) pipes.emplace_back(std::string("T").append(std::to_string(i)), site, o);
+  const auto clocks = std::make_shared<sync::DtdoaAnchorClocks>(site.anchors.size(), o.anchor_sync);
+  for (int i = 0; i < tags; ++i) pipes.emplace_back(std::string("T").append(std::to_string(i)), site, o, clocks);
   std::vector<Record> out;
   out.reserve(frames.size() / 8);
   const auto t0 = std::chrono::steady_clock::now();
@@ -103,12 +105,16 @@ Run time_frames(const Site& site, const std::vector<std::pair<int, sync::DtdoaFr
   return run;
 }
 
-// The fast path: decoded frames in, DtdoaFix values out (no records, nothing allocated).
+// The fast path: decoded frames in, DtdoaFix values out (no records, nothing allocated). With
+// `shared`, the tags share one set of anchor-master clock fits, as DtdoaEngine's do; without,
+// each tag fits every anchor itself, as a tag's own firmware would.
 Run time_fast(const Site& site, const std::vector<std::pair<int, sync::DtdoaFrame>>& frames,
-              int tags, sync::DtdoaOptions o) {
+              int tags, sync::DtdoaOptions o, bool shared) {
   std::vector<sync::DtdoaTag> pipes;
   pipes.reserve(static_cast<std::size_t>(tags));
-  for (int i = 0; i < tags; ++i) pipes.emplace_back(std::string("T").append(std::to_string(i)), site, o);
+  const auto clocks = shared ? std::make_shared<sync::DtdoaAnchorClocks>(site.anchors.size(), o.anchor_sync)
+                             : nullptr;
+  for (int i = 0; i < tags; ++i) pipes.emplace_back(std::string("T").append(std::to_string(i)), site, o, clocks);
   std::vector<sync::DtdoaFix> out;
   out.reserve(frames.size() / 8);
   sync::DtdoaFix fix;
@@ -179,7 +185,7 @@ int main(int argc, char** argv) {
     double secs = 0;
     std::size_t fixes = 0;
     for (int round = 0; round < a.profile_rounds; ++round) {
-      const Run fr = time_fast(site, frames, a.tags, o);
+      const Run fr = time_fast(site, frames, a.tags, o, true);
       secs += fr.seconds;
       fixes += fr.fixes;
     }
@@ -188,30 +194,35 @@ int main(int argc, char** argv) {
   }
   // Interleaved rounds (the first a warm-up); each path's best round is reported, which on a
   // shared machine is the one least disturbed by other work.
-  Run fixed, gen, fr, fast;
+  Run fixed, gen, fr, fast, own;
   const auto best = [](Run& b, const Run& r) {
     if (b.fixes == 0 || r.seconds < b.seconds) b = r;
   };
   for (int round = 0; round <= a.rounds; ++round) {
     const Run f1 = time_pipeline(site, recs, o), g1 = time_pipeline(site, recs, general);
-    const Run r1 = time_frames(site, frames, a.tags, o), q1 = time_fast(site, frames, a.tags, o);
+    const Run r1 = time_frames(site, frames, a.tags, o), q1 = time_fast(site, frames, a.tags, o, true);
+    const Run w1 = time_fast(site, frames, a.tags, o, false);
     if (round == 0) continue;
     best(fixed, f1);
     best(gen, g1);
     best(fr, r1);
     best(fast, q1);
+    best(own, w1);
   }
   std::printf("  best of %d rounds:\n", a.rounds);
   std::printf("  fast path (frames -> fixes):  %zu fixes in %.3f s = %.0f fixes/s (%.2f us/fix, %.2f solver iterations/fix, %llu rejected)\n",
               fast.fixes, fast.seconds, fast.fixes / fast.seconds, 1e6 * fast.seconds / fast.fixes,
               fast.iterations / static_cast<double>(fast.fixes), static_cast<unsigned long long>(fast.rejected));
+  std::printf("  fast path, fits per tag:      %zu fixes in %.3f s = %.0f fixes/s (%.2f us/fix)\n",
+              own.fixes, own.seconds, own.fixes / own.seconds, 1e6 * own.seconds / own.fixes);
   std::printf("  frames -> position records:   %zu fixes in %.3f s = %.0f fixes/s (%.2f us/fix)\n",
               fr.fixes, fr.seconds, fr.fixes / fr.seconds, 1e6 * fr.seconds / fr.fixes);
   std::printf("  records, fixed-size solver:   %zu fixes in %.3f s = %.0f fixes/s (%.2f us/fix)\n",
               fixed.fixes, fixed.seconds, fixed.fixes / fixed.seconds, 1e6 * fixed.seconds / fixed.fixes);
   std::printf("  records, general solver:      %zu fixes in %.3f s = %.0f fixes/s (%.2f us/fix)\n",
               gen.fixes, gen.seconds, gen.fixes / gen.seconds, 1e6 * gen.seconds / gen.fixes);
-  std::printf("  ratios: records fixed / general %.2fx; fast path / records %.2fx; fast path / frames -> records %.2fx\n",
-              gen.seconds / fixed.seconds, fixed.seconds / fast.seconds, fr.seconds / fast.seconds);
+  std::printf("  ratios: records fixed / general %.2fx; fast path / records %.2fx; fast path / frames -> records %.2fx; shared fits / per-tag fits %.2fx\n",
+              gen.seconds / fixed.seconds, fixed.seconds / fast.seconds, fr.seconds / fast.seconds,
+              own.seconds / fast.seconds);
   return 0;
 }

@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <stdexcept>
 
+#include "uwb/core/check.hpp"
 #include "uwb/core/constants.hpp"
 #include "uwb/core/ticks.hpp"
 #include "uwb/filter/kalman_filter.hpp"
@@ -107,6 +108,20 @@ void validate(const DtdoaOptions& o, const Site& site) {
   }
 }
 
+DtdoaAnchorClocks::DtdoaAnchorClocks(std::size_t anchors, const ClockTrackerOptions& opts)
+    : clocks_(anchors, ClockTracker(opts)), last_seq_(anchors, -1) {}
+
+std::uint64_t DtdoaAnchorClocks::feed(int k, const DtdoaFrame& f) {
+  const auto i = static_cast<std::size_t>(k);
+  if (!f.relay || f.m_seq == last_seq_[i]) return 0;
+  last_seq_[i] = f.m_seq;
+  ClockTracker& ck = clocks_[i];
+  const std::uint64_t before = resets(ck);
+  ck.add(f.m_tx1, f.m_rx1);
+  if (f.relay2) ck.add(f.m_tx2, f.m_rx2);
+  return resets(ck) - before;
+}
+
 struct DtdoaTag::Impl {
   // What the tag holds of one frame of the open cycle.
   struct Heard {
@@ -121,8 +136,7 @@ struct DtdoaTag::Impl {
   int master = -1;
   std::vector<double> tof_master_ticks;  // master-anchor flight, master ticks (2.34)
   double z_min = 0, z_max = 0;            // the anchors' height range
-  std::vector<ClockTracker> anchor_clock;
-  std::vector<std::int64_t> last_relay_seq;
+  std::shared_ptr<DtdoaAnchorClocks> anchor_clocks;  // own, or shared with the engine's tags
   ClockTracker tag_clock;
   std::int64_t cycle = kNoCycle;
   std::vector<std::array<Heard, 2>> heard;
@@ -155,8 +169,8 @@ struct DtdoaTag::Impl {
   // The master's first-frame TX stamp of the open cycle, as an anchor relayed it.
   std::int64_t relayed_origin = 0, relayed_origin_cycle = kNoCycle;
 
-  Impl(std::string id_, const Site& s, const DtdoaOptions& opts)
-      : id(std::move(id_)), site(s), o(opts), tag_clock(opts.tag_sync) {
+  Impl(std::string id_, const Site& s, const DtdoaOptions& opts, std::shared_ptr<DtdoaAnchorClocks> shared)
+      : id(std::move(id_)), site(s), o(opts), anchor_clocks(std::move(shared)), tag_clock(opts.tag_sync) {
     validate(o, site);
     if (!o.master.empty()) {
       master = site.find(o.master);
@@ -174,8 +188,8 @@ struct DtdoaTag::Impl {
     }
     for (std::size_t i = 0; i < n; ++i)
       tof_master_ticks[i] = (site.anchors[i].p_world - pm).norm() / kSpeedOfLight_mps / kDwTick_s;
-    anchor_clock.assign(n, ClockTracker(o.anchor_sync));
-    last_relay_seq.assign(n, -1);
+    if (!anchor_clocks) anchor_clocks = std::make_shared<DtdoaAnchorClocks>(n, o.anchor_sync);
+    UWB_CHECK(anchor_clocks->size() == n, "DtdoaTag: shared anchor clocks of another site");
     heard.assign(n, {});
     sigma2 = o.sigma_m / std::sqrt(2.0);
     if (o.solver.dim == 3) fixed3.set_options(o.solver);
@@ -194,13 +208,7 @@ struct DtdoaTag::Impl {
       relayed_origin = f.m_tx1;
       relayed_origin_cycle = cycle;
     }
-    if (f.m_seq == last_relay_seq[static_cast<std::size_t>(k)]) return;
-    last_relay_seq[static_cast<std::size_t>(k)] = f.m_seq;
-    ClockTracker& ck = anchor_clock[static_cast<std::size_t>(k)];
-    const std::uint64_t before = resets(ck);
-    ck.add(f.m_tx1, f.m_rx1);
-    if (f.relay2) ck.add(f.m_tx2, f.m_rx2);
-    c.clock_resets += resets(ck) - before;
+    c.clock_resets += anchor_clocks->feed(k, f);
   }
 
   /// Takes one frame; a frame of a later cycle first closes the open one into `fix`.
@@ -288,7 +296,7 @@ struct DtdoaTag::Impl {
       const auto& hk = heard[k];
       if (!hk[0].have && !hk[1].have) continue;
       const bool is_master = static_cast<int>(k) == master;
-      const ClockTracker& ck = anchor_clock[k];
+      const ClockTracker& ck = (*anchor_clocks)[k];
       if (!is_master && (!ck.ready() || ck.span_s() < o.min_sync_span_s)) {
         ++c.no_sync;
         continue;
@@ -520,8 +528,9 @@ struct DtdoaTag::Impl {
   }
 };
 
-DtdoaTag::DtdoaTag(std::string id, const Site& site, const DtdoaOptions& opts)
-    : impl_(std::make_unique<Impl>(std::move(id), site, opts)) {}
+DtdoaTag::DtdoaTag(std::string id, const Site& site, const DtdoaOptions& opts,
+                   std::shared_ptr<DtdoaAnchorClocks> anchor_clocks)
+    : impl_(std::make_unique<Impl>(std::move(id), site, opts, std::move(anchor_clocks))) {}
 DtdoaTag::~DtdoaTag() = default;
 DtdoaTag::DtdoaTag(DtdoaTag&&) noexcept = default;
 DtdoaTag& DtdoaTag::operator=(DtdoaTag&&) noexcept = default;
@@ -540,6 +549,7 @@ DtdoaEngine::DtdoaEngine(const Site& site, DtdoaOptions opts) : site_(site), opt
   validate(opts_, site_);
   for (std::size_t i = 0; i < site_.anchors.size(); ++i)
     anchor_index_.emplace(site_.anchors[i].id, static_cast<int>(i));
+  anchor_clocks_ = std::make_shared<DtdoaAnchorClocks>(site_.anchors.size(), opts_.anchor_sync);
 }
 
 void DtdoaEngine::push(const Record& r, std::vector<Record>& out) {
@@ -547,7 +557,7 @@ void DtdoaEngine::push(const Record& r, std::vector<Record>& out) {
   if (!rx || anchor_index_.contains(rx->rx)) return;  // only what tags hear
   auto it = tag_index_.find(rx->rx);
   if (it == tag_index_.end()) {
-    DtdoaTag& tag = tags_.emplace(rx->rx, DtdoaTag(rx->rx, site_, opts_)).first->second;
+    DtdoaTag& tag = tags_.emplace(rx->rx, DtdoaTag(rx->rx, site_, opts_, anchor_clocks_)).first->second;
     it = tag_index_.emplace(rx->rx, &tag).first;
   }
   it->second->push(decode_frame(*rx, site_), out);

@@ -147,10 +147,31 @@ struct DtdoaDifference {
 /// What a push did: nothing yet, closed a cycle without an accepted fix, or with one.
 enum class DtdoaEvent : unsigned char { kNone, kCycle, kFix };
 
+/// The anchor-master clock fits (eqs. (2.35)-(2.38)) from the stamps the anchors relay: one
+/// ClockTracker per site anchor. Every tag of a site hears the same relays, so the tags of one
+/// DtdoaEngine share one of these and each relay is fitted once, not once per tag; a tag on its
+/// own (its firmware) keeps its own.
+class DtdoaAnchorClocks {
+ public:
+  DtdoaAnchorClocks(std::size_t anchors, const ClockTrackerOptions& opts);
+  /// Fits the relayed pairs of frame f from anchor k (a relay already fitted is skipped);
+  /// returns the clock resets (jumps, gaps) it caused.
+  std::uint64_t feed(int k, const DtdoaFrame& f);
+  const ClockTracker& operator[](std::size_t k) const { return clocks_[k]; }
+  std::size_t size() const noexcept { return clocks_.size(); }
+
+ private:
+  std::vector<ClockTracker> clocks_;
+  std::vector<std::int64_t> last_seq_;
+};
+
 /// The pipeline of one tag. Feed it the rx records it received (r.rx == its id), in time order.
 class DtdoaTag {
  public:
-  DtdoaTag(std::string id, const Site& site, const DtdoaOptions& opts);
+  /// `anchor_clocks`: fits shared with other tags of the same site and options (DtdoaEngine),
+  /// or none for the tag's own.
+  DtdoaTag(std::string id, const Site& site, const DtdoaOptions& opts,
+           std::shared_ptr<DtdoaAnchorClocks> anchor_clocks = nullptr);
   ~DtdoaTag();
   DtdoaTag(DtdoaTag&&) noexcept;
   DtdoaTag& operator=(DtdoaTag&&) noexcept;
@@ -197,6 +218,7 @@ class DtdoaEngine {
   const Site site_;
   DtdoaOptions opts_;
   std::map<std::string, DtdoaTag, std::less<>> tags_;  // ordered: flush and per_tag by id
+  std::shared_ptr<DtdoaAnchorClocks> anchor_clocks_;   // shared by every tag
   // Hash lookups for the per-record routing (map nodes do not move).
   std::unordered_map<std::string, DtdoaTag*, StringHash, std::equal_to<>> tag_index_;
   std::unordered_map<std::string, int, StringHash, std::equal_to<>> anchor_index_;
