@@ -240,8 +240,9 @@ class FixedTdoa {
     }
     if ((to_world(x) - centroid_).norm() > max_distance_) return finish(centroid_.template head<Dim>(), SolveStatus::kDiverged);
     int iterations = 0;
-    const SolveStatus st = gn_impl(x, iterations);
-    Solution out = finish(x, st);
+    LastIterate last;
+    const SolveStatus st = gn_impl(x, iterations, &last);
+    Solution out = finish(x, st, last.valid ? &last : nullptr);
     out.iterations = iterations;
     return out;
   }
@@ -456,32 +457,93 @@ class FixedTdoa {
 
   /// Levenberg-Marquardt / Newton from x (gn_impl of tdoa.cpp). Returns kOk, kMaxIterations,
   /// kDiverged or kDegenerateGeometry; x is the last accepted iterate.
-  SolveStatus gn_impl(VecD& x, int& iterations) const {
+  /// Everything an iteration needs at one point, from one pass over the anchors: residuals,
+  /// Jacobian rows and curvature terms (evaluate), N and g (normal), the whitened cost (quad) and
+  /// sum_k r_k / s_k^2.
+  struct Point {
+    VecN r;
+    JacN J;
+    Curvature cv;
+    MatD N;
+    VecD g;
+    double cost = 0, wr = 0;
+  };
+
+  void evaluate_point(const VecD& x, Point& pt) const {
+    const Vec3 p = to_world(x);
+    const Vec3 dr = p - ref_;
+    const double rr = dr.norm();
+    const Vec3 ur = rr > 0 ? Vec3(dr / rr) : Vec3::Zero();
+    pt.r.resize(m_);
+    pt.J.resize(m_, Dim);
+    pt.cv.inv_rho.resize(m_);
+    pt.cv.u_ref = ur.template head<Dim>();
+    pt.cv.inv_rho_ref = rr < detail::kTdoaMinWeightRange_m ? 0.0 : 1.0 / rr;
+    MatD N = MatD::Zero();
+    VecD g = VecD::Zero(), wj = VecD::Zero();
+    double wr = 0, s = 0;
+    for (int k = 0; k < m_; ++k) {
+      const Vec3 d = p - a_.row(k).transpose();
+      const double rk = d.norm();
+      const double res = delta_(k) - (rk - rr);
+      const double inv = rk > 0 ? 1.0 / rk : 0.0;
+      pt.r(k) = res;
+      pt.cv.inv_rho(k) = rk < detail::kTdoaMinWeightRange_m ? 0.0 : inv;
+      const double w = winv_(k);
+      double jk[Dim];
+      for (int i = 0; i < Dim; ++i) {
+        jk[i] = d(i) * inv - ur(i);
+        pt.J(k, i) = jk[i];
+      }
+      for (int i = 0; i < Dim; ++i) {
+        const double wji = w * jk[i];
+        for (int j = 0; j <= i; ++j) N(i, j) += wji * jk[j];
+        g(i) += wji * res;
+        wj(i) += wji;
+      }
+      s += w * res * res;
+      wr += w * res;
+    }
+    for (int i = 0; i < Dim; ++i) {
+      for (int j = 0; j <= i; ++j) N(j, i) = N(i, j) -= c_ * wj(i) * wj(j);
+      g(i) -= c_ * wr * wj(i);
+    }
+    pt.N = N;
+    pt.g = g;
+    pt.cost = s - c_ * wr * wr;
+    pt.wr = wr;
+  }
+
+  /// What gn_impl leaves when it stops on a step shorter than the tolerance: the normal matrix
+  /// and whitened cost at the iterate that step was taken from (within step_tol_ of x).
+  struct LastIterate {
+    bool valid = false;
+    MatD N;
+    double cost = 0;
+  };
+
+  SolveStatus gn_impl(VecD& x, int& iterations, LastIterate* last = nullptr) const {
     // The model at the iterate and at the trial point; an accepted step flips `cur`.
-    struct Point {
-      VecN r;
-      JacN J;
-      Curvature cv;
-    } pts[2];
+    Point pts[2];
     int cur = 0;
-    MatD N, Ad, Hn, L;
-    VecD g, dx, xn, diag;
-    evaluate(x, pts[0].r, &pts[0].J, &pts[0].cv);
-    double cost = quad(pts[0].r, pts[0].r);
+    MatD Ad, Hn, L;
+    VecD dx, xn, diag;
+    evaluate_point(x, pts[0]);
+    double cost = pts[0].cost;
     double lambda = lambda0_, nu = 2.0;
     iterations = 0;
     for (int it = 0; it < max_iterations_; ++it) {
       const VecN& r = pts[cur].r;
       const JacN& J = pts[cur].J;
       const Curvature& cv = pts[cur].cv;
-      normal(J, r, N, g);
+      const MatD& N = pts[cur].N;
+      const VecD& g = pts[cur].g;
       const double dmax = N.diagonal().maxCoeff();
       if (!(dmax > 0) || !std::isfinite(dmax)) return SolveStatus::kDegenerateGeometry;
       diag = N.diagonal().cwiseMax(detail::kTdoaDiagonalFloor * dmax);
       // Newton's Hessian: N - sum_i coef_i (I - u_i u_i^T) / rho_i with coef = C^-1 r per
       // anchor (member k: v_k; the reference: -sum_k v_k).
-      double wr = 0;
-      for (int k = 0; k < m_; ++k) wr += winv_(k) * r(k);
+      const double wr = pts[cur].wr;
       // As sum_i s_i u_i u_i^T - (sum_i s_i) I with s_i = coef_i / rho_i; u_k = J_k + u_r.
       double coef_ref = 0, s_sum = 0;
       MatD uu = MatD::Zero();
@@ -514,11 +576,12 @@ class FixedTdoa {
         xn = x + dx;
         if (dx.norm() < step_tol_) {
           x = xn;
+          if (last) *last = LastIterate{true, N, cost};
           return SolveStatus::kOk;
         }
         Point& trial = pts[1 - cur];
-        evaluate(xn, trial.r, &trial.J, &trial.cv);
-        const double cost_n = quad(trial.r, trial.r);
+        evaluate_point(xn, trial);
+        const double cost_n = trial.cost;
         // A step whose predicted decrease is below the cost's rounding is taken as it is (as in
         // tdoa.cpp): there the comparison is decided by rounding.
         if (cost_n <= cost || 0.5 * dx.dot(g) <= detail::kTdoaCostRounding * (cost + m_)) {
@@ -542,18 +605,28 @@ class FixedTdoa {
 
   /// The solution at x: cost, covariance (J^T C^-1 J)^-1, status; an unusable status falls back
   /// to x when finite and near, else the centroid (finish of tdoa.cpp).
-  Solution finish(const VecD& x, SolveStatus st) const {
+  /// With `last` (a converged gn_impl), N and the cost are taken from the last iterate, within
+  /// the step tolerance of x, instead of being evaluated again at x: the covariance then differs
+  /// by about step_tol_ / (distance to the anchors) relative, the cost by far less.
+  Solution finish(const VecD& x, SolveStatus st, const LastIterate* last = nullptr) const {
     Solution out;
     const Vec3 p = to_world(x);
     const bool near = detail::all_finite(p) && (p - centroid_).norm() <= max_distance_;
     if ((st == SolveStatus::kOk || st == SolveStatus::kMaxIterations) && !near) st = SolveStatus::kDiverged;
     if (st == SolveStatus::kOk || st == SolveStatus::kMaxIterations) {
-      VecN r;
-      JacN J;
-      evaluate(x, r, &J);
       MatD N;
-      VecD g;
-      normal(J, r, N, g);
+      double cost = 0;
+      if (last && st == SolveStatus::kOk) {
+        N = last->N;
+        cost = last->cost;
+      } else {
+        VecN r;
+        JacN J;
+        evaluate(x, r, &J);
+        VecD g;
+        normal(J, r, N, g);
+        cost = quad(r, r);
+      }
       // cov = N^-1 by Cholesky; the geometry is degenerate when N is not positive definite or
       // its reciprocal 1-norm condition, exact at this size, is below the option's bound.
       MatD L;
@@ -561,7 +634,7 @@ class FixedTdoa {
         out.cov = detail::cholesky_inverse(L);
         if (1.0 / (detail::norm1(N) * detail::norm1(out.cov)) >= rcond_min_) {
           out.p = x;
-          out.cost = quad(r, r);
+          out.cost = cost;
           out.status = st;
           if (detail::all_finite(out.cov)) return out;
         }

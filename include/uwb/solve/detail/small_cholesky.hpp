@@ -14,7 +14,7 @@ namespace uwb::solve::detail {
 /// Lower-triangular L with A = L L^T, reading only A's lower triangle. False when A is not
 /// (numerically) positive definite; L is then unspecified.
 template <int D>
-bool cholesky(const Eigen::Matrix<double, D, D>& A, Eigen::Matrix<double, D, D>& L) {
+[[gnu::always_inline]] inline bool cholesky(const Eigen::Matrix<double, D, D>& A, Eigen::Matrix<double, D, D>& L) {
   for (int j = 0; j < D; ++j) {
     double s = A(j, j);
     for (int k = 0; k < j; ++k) s -= L(j, k) * L(j, k);
@@ -32,7 +32,7 @@ bool cholesky(const Eigen::Matrix<double, D, D>& A, Eigen::Matrix<double, D, D>&
 
 /// x with L L^T x = b.
 template <int D>
-Eigen::Matrix<double, D, 1> cholesky_solve(const Eigen::Matrix<double, D, D>& L,
+[[gnu::always_inline]] inline Eigen::Matrix<double, D, 1> cholesky_solve(const Eigen::Matrix<double, D, D>& L,
                                            const Eigen::Matrix<double, D, 1>& b) {
   Eigen::Matrix<double, D, 1> y;
   for (int i = 0; i < D; ++i) {
