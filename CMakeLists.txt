@@ -21,6 +21,7 @@ option(UWB_BUILD_TESTS "Build the unit tests" ${UWB_TOP_LEVEL})
 option(UWB_BUILD_APPS "Build the uwbkit command line" ON)
 option(UWB_BUILD_BENCH "Build the Google Benchmark targets" ${UWB_TOP_LEVEL})
 option(UWB_BUILD_FUZZ "Build libFuzzer targets (needs clang)" OFF)
+option(UWB_BUILD_EXAMPLES "Build the examples (examples/)" ${UWB_TOP_LEVEL})
 
 include(GNUInstallDirs)
 list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
@@ -41,6 +42,9 @@ if(UWB_BUILD_BENCH)
 endif()
 if(UWB_BUILD_FUZZ)
   add_subdirectory(fuzz)
+endif()
+if(UWB_BUILD_EXAMPLES)
+  add_subdirectory(examples)
 endif()
 
 # ---- install and package config: find_package(uwbkit) from an install tree ----

@@ -37,7 +37,7 @@ build: deps
 # The sanitizer run comes first so that the main suite's ctest summary closes the output.
 test: build
 	cmake -S . -B $(BUILD_SAN) -DCMAKE_BUILD_TYPE=Debug -DUWB_SANITIZE=ON -DUWB_WERROR=ON \
-	  -DUWB_BUILD_BENCH=OFF -DUWB_BUILD_APPS=OFF
+	  -DUWB_BUILD_BENCH=OFF -DUWB_BUILD_APPS=OFF -DUWB_BUILD_EXAMPLES=OFF
 	cmake --build $(BUILD_SAN) -j $(JOBS) --target uwb_core_tests uwb_io_tests uwb_sim_tests uwb_sync_tests uwb_filter_tests \
 	  fuzz_replay_io_jsonl_line fuzz_replay_io_csv fuzz_replay_io_site
 	cd $(BUILD_SAN) && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
@@ -62,7 +62,7 @@ bench: build
 
 fuzz: deps
 	CC=clang CXX=clang++ cmake -S . -B $(BUILD_FUZZ) -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-	  -DUWB_BUILD_FUZZ=ON -DUWB_BUILD_TESTS=OFF -DUWB_BUILD_BENCH=OFF -DUWB_BUILD_APPS=OFF
+	  -DUWB_BUILD_FUZZ=ON -DUWB_BUILD_TESTS=OFF -DUWB_BUILD_BENCH=OFF -DUWB_BUILD_APPS=OFF -DUWB_BUILD_EXAMPLES=OFF
 	cmake --build $(BUILD_FUZZ) -j $(JOBS)
 
 install: build

@@ -28,6 +28,3 @@ uwb_target_defaults(uwb_dtdoa_rate)
 add_executable(uwb_ekf_range_rate ekf_range_rate.cpp)
 target_link_libraries(uwb_ekf_range_rate PRIVATE uwb::filter)
 uwb_target_defaults(uwb_ekf_range_rate)
-
-# The examples (examples/CMakeLists.txt) until the top-level list adds them itself.
-add_subdirectory(${PROJECT_SOURCE_DIR}/examples ${CMAKE_BINARY_DIR}/examples)

@@ -1,5 +1,4 @@
-# Examples: one short program per topic (STYLE.md habit 12), built with the benchmarks for now
-# (bench/CMakeLists.txt adds this directory).
+# Examples: one short program per topic (STYLE.md habit 12); UWB_BUILD_EXAMPLES.
 add_executable(uwb_example_ekf_range_tracking ekf_range_tracking.cpp)
 target_link_libraries(uwb_example_ekf_range_tracking PRIVATE uwb::filter)
 uwb_target_defaults(uwb_example_ekf_range_tracking)
