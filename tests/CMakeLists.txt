@@ -10,6 +10,8 @@ endforeach()
 if(TARGET uwb_sync_tests)
   target_link_libraries(uwb_sync_tests PRIVATE uwb::sim uwb::io)
 endif()
+# The Hanyang pipeline test runs the fixes through filter::FixTracker.
+target_link_libraries(uwb_io_tests PRIVATE uwb::filter)
 if(TARGET uwbkit)
   add_subdirectory(apps)
 endif()

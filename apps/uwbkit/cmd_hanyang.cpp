@@ -12,10 +12,13 @@
 #include <iomanip>
 #include <map>
 #include <memory>
+#include <optional>
+#include <type_traits>
 
 #include <Eigen/Dense>
 
 #include "command.hpp"
+#include "uwb/filter/fix_tracker.hpp"
 #include "uwb/io/hanyang.hpp"
 #include "uwb/model/channel_defaults.hpp"
 #include "uwb/solve/epochs.hpp"
@@ -111,7 +114,43 @@ struct RunArgs {
   double range_gate = 0, position_gate = 0, max_speed = hy::kMaxWalkSpeed_mps;
   int reopen = hy::kGateReopenAfter;
   bool gated = false, check = false, sliding = false;
+  bool track = false;                       ///< the fixes through filter::FixTracker
+  uwb::filter::FixTrackerOptions track_opts;
+  bool check_eskf = false;                  ///< --check against the published ESKF instead of LS
 };
+
+// The fixes through the constant-velocity tracker (filter::FixTracker, 2-D or 3-D as solved):
+// one estimate per fix, the fix's covariance as its measurement noise.
+std::vector<uwb::PositionRecord> track_fixes(const std::vector<uwb::PositionRecord>& fixes, int dim,
+                                             const uwb::filter::FixTrackerOptions& o) {
+  std::vector<uwb::PositionRecord> out;
+  out.reserve(fixes.size());
+  const auto run = [&](auto tracker, auto dim_tag) {
+    constexpr int D = decltype(dim_tag)::value;
+    for (const uwb::PositionRecord& f : fixes) {
+      const uwb::Mat3 cov = uwb::unpack_cov(f.cov);
+      const uwb::Vec3 p(f.x, f.y, f.z);
+      const auto e = tracker.push(f.t, p.head<D>(), cov.topLeftCorner<D, D>());
+      if (e.status == uwb::filter::UpdateStatus::kInvalidInput) continue;
+      uwb::PositionRecord r = f;
+      r.x = e.p(0);
+      r.y = e.p(1);
+      if constexpr (D == 3) r.z = e.p(2);
+      uwb::Mat3 c = uwb::Mat3::Zero();
+      c.topLeftCorner<D, D>() = e.cov;
+      r.cov = uwb::pack_cov(c);
+      out.push_back(std::move(r));
+    }
+    return tracker.counters();
+  };
+  const uwb::filter::FixTrackerCounters k =
+      dim == 3 ? run(uwb::filter::FixTracker<3>(o), std::integral_constant<int, 3>{})
+               : run(uwb::filter::FixTracker<2>(o), std::integral_constant<int, 2>{});
+  std::fprintf(stderr, "  tracking filter: %llu fixes, %llu gated, %llu re-opened, %llu restarts\n",
+               static_cast<unsigned long long>(k.fixes), static_cast<unsigned long long>(k.gated),
+               static_cast<unsigned long long>(k.reopened), static_cast<unsigned long long>(k.restarts));
+  return out;
+}
 
 uwb::solve::TrackerSolver parse_solver(const std::string& s) {
   using uwb::solve::TrackerSolver;
@@ -146,6 +185,8 @@ int run_run(RunArgs a) {
   t.max_speed_mps = a.max_speed;
   t.reopen_after = a.reopen;
   if (std::string e = t.validate(); !e.empty()) throw std::invalid_argument(e);
+  if (a.track)
+    if (std::string e = a.track_opts.validate(); !e.empty()) throw std::invalid_argument("--track-q: " + e);
 
   std::printf("%-22s %6s %6s %8s %8s %8s %8s %9s %9s %8s %8s\n", "case", "n", "avail", "rmse_2d",
               "median", "p95", "max", "pdop_med", "pdop_max", "LS", "ESKF");
@@ -170,7 +211,8 @@ int run_run(RunArgs a) {
     eo.sliding = a.sliding;
     uwb::solve::RangeTracker tracker(c.site, t);
     std::vector<double> epoch_t;
-    const std::vector<uwb::PositionRecord> est = uwb::solve::track_epochs(tracker, c.ranges, eo, &epoch_t);
+    std::vector<uwb::PositionRecord> est = uwb::solve::track_epochs(tracker, c.ranges, eo, &epoch_t);
+    if (a.track) est = track_fixes(est, a.dim, a.track_opts);
     const Scored s = score(c, est);
     // Availability: scored fixes over epochs inside the window.
     const auto w = *hy::protocol_window(c.truth, c.trajectory);
@@ -190,7 +232,8 @@ int run_run(RunArgs a) {
                 st.rmse, st.median, st.p95, st.max, uwb::solve::percentile(pdop, 50),
                 pdop.empty() ? 0.0 : *std::max_element(pdop.begin(), pdop.end()),
                 pub.ls_2d.value_or(NAN), pub.eskf_2d.value_or(NAN));
-    if (pub.ls_2d && !(st.rmse < *pub.ls_2d)) ok = false;
+    const std::optional<double>& target = a.check_eskf ? pub.eskf_2d : pub.ls_2d;
+    if (target && !(st.rmse < *target)) ok = false;
     if (errors) {
       for (std::size_t k = 0; k < s.err.t.size(); ++k) {
         const auto& p = in[s.err.index[k]];
@@ -213,7 +256,8 @@ int run_run(RunArgs a) {
     std::fprintf(stderr, "\n");
   }
   if (a.check) {
-    std::printf("check (rmse_2d < published LS on every case): %s\n", ok ? "pass" : "FAIL");
+    std::printf("check (rmse_2d < published %s on every case): %s\n", a.check_eskf ? "ESKF" : "LS",
+                ok ? "pass" : "FAIL");
     return ok ? kExitOk : kExitFailure;
   }
   return kExitOk;
@@ -347,6 +391,9 @@ static Command cmd{
           ->capture_default_str();
       r->add_option("--window", run->window, "epoch window [s]")->capture_default_str();
       r->add_flag("--sliding", run->sliding, "one epoch per range arrival with held ranges (as the authors' LS)");
+      r->add_flag("--track", run->track, "the fixes through the constant-velocity tracking filter (filter::FixTracker)");
+      r->add_option("--track-q", run->track_opts.q_m2ps3, "its acceleration density [m^2/s^3]")->capture_default_str();
+      r->add_flag("--check-eskf", run->check_eskf, "with --check: beat the published ESKF (with IMU), not LS");
       r->add_flag("--gated", run->gated, "temporal gating with the documented defaults");
       r->add_option("--range-gate", run->range_gate, "range-jump gate [m] (0: off)");
       r->add_option("--position-gate", run->position_gate, "position-jump gate [m] (0: off)");

@@ -2,6 +2,7 @@
 #include <cmath>
 #include <string>
 
+#include "uwb/filter/fix_tracker.hpp"
 #include "uwb/filter/gating.hpp"
 #include "uwb/filter/kalman_options.hpp"
 #include "uwb/filter/particle_filter.hpp"
@@ -28,6 +29,15 @@ std::string ParticleOptions::validate() const {
   if (!(resample_threshold > 0 && resample_threshold <= 1)) return "resample_threshold: must be in (0, 1]";
   if (std::isnan(min_log_likelihood) || min_log_likelihood == INFINITY)
     return "min_log_likelihood: must not be NaN or +inf";
+  return {};
+}
+
+std::string FixTrackerOptions::validate() const {
+  if (!(q_m2ps3 >= 0) || !std::isfinite(q_m2ps3)) return "q_m2ps3: must be >= 0 and finite";
+  if (!(initial_speed_sigma_mps > 0) || !std::isfinite(initial_speed_sigma_mps))
+    return "initial_speed_sigma_mps: must be > 0 and finite";
+  if (!(max_gap_s > 0)) return "max_gap_s: must be > 0";
+  if (std::string e = kalman.validate(); !e.empty()) return std::string("kalman.").append(e);
   return {};
 }
 

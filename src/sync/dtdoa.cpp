@@ -15,9 +15,6 @@
 #include "uwb/core/check.hpp"
 #include "uwb/core/constants.hpp"
 #include "uwb/core/ticks.hpp"
-#include "uwb/filter/kalman_filter.hpp"
-#include "uwb/filter/position_measurement.hpp"
-#include "uwb/model/constant_velocity.hpp"
 #include "uwb/solve/fixed_tdoa.hpp"
 #include "uwb/solve/tdoa.hpp"
 
@@ -95,11 +92,10 @@ void validate(const DtdoaOptions& o, const Site& site) {
   if (!(o.max_z_outside_m > 0)) fail("max_z_outside_m", "must be > 0");
   if (const std::string e = o.solver.validate(); !e.empty()) fail("solver." + e, "invalid");
   if (o.track.enabled) {
-    if (!(o.track.q_m2ps3 >= 0) || !std::isfinite(o.track.q_m2ps3)) fail("track.q_m2ps3", "must be >= 0");
-    if (!(o.track.initial_speed_sigma_mps > 0) || !std::isfinite(o.track.initial_speed_sigma_mps))
-      fail("track.initial_speed_sigma_mps", "must be > 0");
-    if (!(o.track.max_gap_s > 0)) fail("track.max_gap_s", "must be > 0");
-    if (const std::string e = o.track.kalman.validate(); !e.empty()) fail("track.kalman." + e, "invalid");
+    if (const std::string e = o.track.validate(); !e.empty()) {
+      const std::size_t colon = e.find(": ");
+      fail(std::string("track.").append(e.substr(0, colon)), colon == std::string::npos ? "invalid" : e.substr(colon + 2));
+    }
   }
   for (const ClockTrackerOptions* c : {&o.anchor_sync, &o.tag_sync}) {
     if (c->bits != 40 && c->bits != 32) fail("sync.bits", "must be 40 or 32");
@@ -160,10 +156,9 @@ struct DtdoaTag::Impl {
   std::vector<DtdoaDifference> diffs;     // the same, as the caller sees them
   solve::FixedTdoa<3> fixed3;
   solve::FixedTdoa<2> fixed2;
-  // The tracking filter (options track): [p; v] in 3-D, or x, y and their rates in 2-D.
-  std::optional<filter::KalmanFilter<6>> track3;
-  std::optional<filter::KalmanFilter<4>> track2;
-  double track_t = 0;
+  // The tracking filter (options track): in 3-D, or over x, y with the height known.
+  std::optional<filter::FixTracker<3>> track3;
+  std::optional<filter::FixTracker<2>> track2;
   bool debug = std::getenv("UWB_DTDOA_DEBUG") != nullptr;
   double sigma2 = 0;  // sigma_m / sqrt 2
   // The master's first-frame TX stamp of the open cycle, as an anchor relayed it.
@@ -400,46 +395,31 @@ struct DtdoaTag::Impl {
     // PDoP relative to one arrival's sigma (thesis eq. (3.8) for the correlated differences).
     fix.pdop = std::sqrt(std::max(0.0, cov_trace)) / o.sigma_m;
     if (o.track.enabled) {
-      if (o.solver.dim == 3) track(track3, fix);
-      else track(track2, fix);
+      if (o.solver.dim == 3) track<3>(track3, fix);
+      else track<2>(track2, fix);
     }
     return DtdoaEvent::kFix;
   }
 
-  /// The tracking filter's step for one accepted fix: predict over the time since the last
-  /// fix (constant velocity), then update with the fix and its covariance (restart after a gap).
-  template <int N>
-  void track(std::optional<filter::KalmanFilter<N>>& kf, DtdoaFix& fix) {
-    constexpr int D = N / 2;
-    using KF = filter::KalmanFilter<N>;
-    const Eigen::Matrix<double, D, D> R = fix.cov.topLeftCorner<D, D>();
-    const Eigen::Matrix<double, D, 1> z = fix.p_world.head<D>();
-    const double dt = fix.t - track_t;
-    fix.track_status = filter::UpdateStatus::kAccepted;
-    if (!kf || dt > o.track.max_gap_s) {
-      if (kf) ++c.track_restarts;
-      typename KF::State x0 = KF::State::Zero();
-      x0.template head<D>() = z;
-      typename KF::Covariance P0 = KF::Covariance::Zero();
-      P0.template topLeftCorner<D, D>() = R;
-      const double sv = o.track.initial_speed_sigma_mps;
-      P0.template bottomRightCorner<D, D>().diagonal().setConstant(sv * sv);
-      kf.emplace(x0, P0, o.track.kalman);
-    } else {
-      if (dt > 0) kf->predict(model::ConstantVelocity<D>{dt, o.track.q_m2ps3});
-      const auto u = kf->update(filter::PositionMeasurement<N, D>{R}, z);
-      fix.track_status = u.status;
-      if (u.status == filter::UpdateStatus::kGated) ++c.track_gated;
-      if (u.status == filter::UpdateStatus::kReopened) ++c.track_reopened;
-    }
-    track_t = fix.t;
+  /// The tracking filter's step for one accepted fix (filter::FixTracker); its counters are
+  /// the tag's track_* counters.
+  template <int D>
+  void track(std::optional<filter::FixTracker<D>>& tracker, DtdoaFix& fix) {
+    if (!tracker) tracker.emplace(o.track);
+    const filter::FixTrackerCounters before = tracker->counters();
+    const auto e = tracker->push(fix.t, fix.p_world.head<D>(), fix.cov.topLeftCorner<D, D>());
+    const filter::FixTrackerCounters& after = tracker->counters();
+    c.track_gated += after.gated - before.gated;
+    c.track_reopened += after.reopened - before.reopened;
+    c.track_restarts += after.restarts - before.restarts;
     fix.tracked = true;
+    fix.track_status = e.status;
     fix.p_track = fix.p_world;  // 2-D: z stays the known height
-    fix.p_track.head<D>() = kf->state().template head<D>();
+    fix.p_track.head<D>() = e.p;
     fix.cov_track.setZero();
-    fix.cov_track.topLeftCorner<D, D>() = kf->covariance().template topLeftCorner<D, D>();
+    fix.cov_track.topLeftCorner<D, D>() = e.cov;
     fix.v_track.setZero();
-    fix.v_track.head<D>() = kf->state().template tail<D>();
+    fix.v_track.head<D>() = e.v;
   }
 
   struct Solved {

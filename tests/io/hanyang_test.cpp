@@ -9,6 +9,7 @@
 #include <fstream>
 #include <string>
 
+#include "uwb/filter/fix_tracker.hpp"
 #include "uwb/model/channel_defaults.hpp"
 #include "uwb/solve/epochs.hpp"
 #include "uwb/solve/range_tracker.hpp"
@@ -267,5 +268,49 @@ TEST(HanyangPipeline, GatedRangesOnlyBeatsPublishedLsOnEveryLosCase) {
     EXPECT_GE(static_cast<double>(err.stats_2d.n), 0.7 * static_cast<double>(epochs_in));
     EXPECT_LT(err.stats_2d.rmse, *pub.ls_2d) << "ours " << err.stats_2d.rmse << " m vs LS "
                                              << *pub.ls_2d << " m";
+  }
+}
+
+// Issue 5 section 4: the per-epoch fixes (no range or position gates) through the tracking
+// filter (filter::FixTracker, constant velocity, q = 1, its chi-square gate) beat the published
+// ESKF, which used an IMU, on every LOS case with ranges only, and keep >= 75 % of the epochs.
+TEST(HanyangPipeline, TrackedRangesOnlyBeatPublishedEskfOnEveryLosCase) {
+  SKIP_WITHOUT_DATA();
+  solve::RangeTrackerOptions t;
+  t.solve.dim = 2;
+  t.solve.known_height_m = kTagAntennaHeight_m;
+  t.bias = model::kHanyangLosBias;
+  t.sigma = model::kHanyangLosSigma;
+  for (const char* name : {"Trajectory_A/Case_1", "Trajectory_A/Case_2", "Trajectory_B/Case_3",
+                           "Trajectory_B/Case_4"}) {
+    SCOPED_TRACE(name);
+    const DynamicCase c = read_dynamic_case(kLos / name);
+    const PublishedRmse pub = read_rmsd_results(kLos / name / "RMSD_results.txt");
+    ASSERT_TRUE(pub.eskf_2d.has_value());
+    solve::EpochOptions eo;
+    eo.window_s = kEpochWindow_s;
+    eo.latest_per_anchor = true;
+    solve::RangeTracker tracker(c.site, t);
+    std::vector<double> epoch_t;
+    const std::vector<PositionRecord> fixes = solve::track_epochs(tracker, c.ranges, eo, &epoch_t);
+    filter::FixTracker<2> kf;
+    std::vector<PositionRecord> est;
+    for (const PositionRecord& f : fixes) {
+      const auto e = kf.push(f.t, Eigen::Vector2d(f.x, f.y), unpack_cov(f.cov).topLeftCorner<2, 2>());
+      PositionRecord r = f;
+      r.x = e.p.x();
+      r.y = e.p.y();
+      est.push_back(r);
+    }
+    const auto w = protocol_window(c.truth, c.trajectory);
+    ASSERT_TRUE(w.has_value());
+    const auto err = solve::track_error(protocol_truth(c.truth, *w), in_window(est, *w));
+    std::size_t epochs_in = 0;
+    for (double te : epoch_t) epochs_in += (te >= w->t_start && te <= w->t_end) ? 1 : 0;
+    std::printf("%s: tracked RMSE %.3f m over %zu fixes (%.1f %% of epochs), published ESKF %.3f m\n", name,
+                err.stats_2d.rmse, err.stats_2d.n,
+                100.0 * static_cast<double>(err.stats_2d.n) / static_cast<double>(epochs_in), *pub.eskf_2d);
+    EXPECT_GE(static_cast<double>(err.stats_2d.n), 0.75 * static_cast<double>(epochs_in));
+    EXPECT_LT(err.stats_2d.rmse, *pub.eskf_2d);
   }
 }

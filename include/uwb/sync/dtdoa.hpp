@@ -34,25 +34,17 @@
 
 #include "uwb/core/records.hpp"
 #include "uwb/core/status.hpp"
-#include "uwb/filter/kalman_options.hpp"
-#include "uwb/filter/update.hpp"
+#include "uwb/filter/fix_tracker.hpp"
 #include "uwb/solve/problem.hpp"
 #include "uwb/sync/clock_tracker.hpp"
 
 namespace uwb::sync {
 
-/// The optional tracking filter over a tag's fixes: a linear Kalman filter
-/// (uwb::filter::KalmanFilter) with the constant-velocity model (uwb::model::ConstantVelocity,
-/// white acceleration of density q) and each fix as a position measurement with the fix's own
-/// covariance; the filter's chi-square gate and re-open rule (filter::GateOptions) guard it.
-struct DtdoaTracking {
+/// The optional tracking filter over a tag's fixes (uwb::filter::FixTracker: a linear Kalman
+/// filter with the constant-velocity model, each fix a position measurement with the fix's own
+/// covariance, the filter's chi-square gate and re-open rule); off by default.
+struct DtdoaTracking : filter::FixTrackerOptions {
   bool enabled = false;
-  /// Acceleration spectral density [m^2/s^3]: sqrt(q dt) is the velocity change expected over
-  /// dt. 1 suits walking people (about 1 m/s of change over a second).
-  double q_m2ps3 = 1.0;
-  double initial_speed_sigma_mps = 1.5;  ///< velocity prior at a (re)start [m/s]
-  double max_gap_s = 2.0;                ///< a longer gap between fixes restarts from the fix
-  filter::KalmanOptions kalman;          ///< gate (probability 0.999) and re-open rule
 };
 
 struct DtdoaOptions {
