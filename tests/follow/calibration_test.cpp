@@ -1,0 +1,200 @@
+// Tests of the per-anchor range calibration (thesis 3.1.2, Table 3.1).
+#include "uwb/follow/calibration.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <random>
+
+#include "uwb/core/check.hpp"
+
+namespace uwb::follow {
+namespace {
+
+struct Batch {
+  std::vector<double> range_m, truth_m;
+};
+
+// n samples at `positions` true distances (round robin), rho = rho_bar + beta(rho_bar) + eta.
+Batch simulate(std::mt19937_64& rng, int n, const model::RangeBias& bias, double sigma_m,
+               const std::vector<double>& positions) {
+  std::normal_distribution<double> eta(0.0, sigma_m);
+  Batch b;
+  for (int k = 0; k < n; ++k) {
+    const double d = positions[static_cast<std::size_t>(k) % positions.size()];
+    b.truth_m.push_back(d);
+    b.range_m.push_back(d + bias(d) + eta(rng));
+  }
+  return b;
+}
+
+TEST(Calibration, NoiseFreeConstantBiasIsExact) {
+  std::vector<double> r, t;
+  for (int k = 0; k < 100; ++k) {
+    t.push_back(1.0 + 0.05 * k);
+    r.push_back(t.back() + 0.584);
+  }
+  const AnchorCalibration c = calibrate_anchor(r, t);
+  ASSERT_EQ(c.status, SolveStatus::kOk);
+  EXPECT_NEAR(c.bias0_m, 0.584, 1e-12);
+  EXPECT_NEAR(c.sigma_m, 0.0, 1e-12);
+  EXPECT_EQ(c.n_rejected, 0);  // floor(0.0025 * 100) = 0 per side
+  const model::RangeModel m = c.to_range_model();
+  EXPECT_NEAR(m.correct(3.584).range_m, 3.0, 1e-12);
+  EXPECT_EQ(m.correct(3.584).sigma_m, 1e-3);  // floored
+}
+
+TEST(Calibration, NoiseFreeAffineBiasIsExact) {
+  std::vector<double> r, t;
+  const model::RangeBias beta{0.04, 0.02};
+  for (int k = 0; k < 50; ++k) {
+    t.push_back(0.5 + 0.1 * k);
+    r.push_back(t.back() + beta(t.back()));
+  }
+  CalibrationOptions o;
+  o.bias_shape = BiasShape::kAffine;
+  const AnchorCalibration c = calibrate_anchor(r, t, o);
+  ASSERT_EQ(c.status, SolveStatus::kOk);
+  EXPECT_NEAR(c.bias0_m, 0.04, 1e-12);
+  EXPECT_NEAR(c.bias_slope, 0.02, 1e-12);
+  EXPECT_NEAR(c.to_range_model().correct(7.0 + beta(7.0)).range_m, 7.0, 1e-12);
+}
+
+// Monte Carlo: Table 3.1's biases and sigmas, batches of 2000 as in the thesis, constant bias.
+// Bias within 4 standard uncertainties (sigma / sqrt(n)); sigma within 4 of its standard error
+// sigma / sqrt(2 n) (Gaussian), corrected for the trimmed tails.
+TEST(Calibration, RecoversTable31FromSimulatedBatches) {
+  constexpr std::uint64_t kSeed = 31;
+  std::printf("Calibration Monte Carlo seed %llu\n", static_cast<unsigned long long>(kSeed));
+  std::mt19937_64 rng(kSeed);
+  const Calibration truth = thesis_table_3_1();
+  Calibration est;
+  for (const AnchorCalibration& a : truth.anchors) {
+    const Batch b = simulate(rng, 2000, {a.bias0_m, 0}, a.sigma_m, {1.0, 2.0, 3.0, 4.0});
+    const AnchorCalibration c = calibrate_anchor(b.range_m, b.truth_m);
+    ASSERT_EQ(c.status, SolveStatus::kOk);
+    const double n = 2000 - c.n_rejected;
+    EXPECT_NEAR(c.bias0_m, a.bias0_m, 4 * a.sigma_m / std::sqrt(n));
+    EXPECT_NEAR(c.sigma_m, a.sigma_m, 4 * a.sigma_m / std::sqrt(2 * n));
+    EXPECT_NEAR(c.bias0_u_m, a.sigma_m / std::sqrt(n), 0.1 * a.sigma_m / std::sqrt(n));
+    EXPECT_EQ(c.n_rejected, 10);  // 0.5 % of 2000: 5 per side
+    std::printf("anchor: bias %.4f m (true %.3f), sigma %.4f m (true %.3f)\n", c.bias0_m,
+                a.bias0_m, c.sigma_m, a.sigma_m);
+    est.anchors.push_back(c);
+  }
+  EXPECT_TRUE(est.ok());
+  EXPECT_EQ(est.range_models().size(), 3u);
+}
+
+// Over many batches the estimators are unbiased (the trimmed-sigma correction works) and the
+// bias's spread matches its stated Type A uncertainty.
+TEST(Calibration, MonteCarloBiasAndSigmaAreUnbiased) {
+  constexpr std::uint64_t kSeed = 7;
+  std::printf("Calibration repeated-batch seed %llu\n", static_cast<unsigned long long>(kSeed));
+  std::mt19937_64 rng(kSeed);
+  constexpr int kBatches = 200;
+  constexpr double kSigma = 0.041, kBias = 0.584;
+  double sum_b = 0, sum_b2 = 0, sum_s = 0, sum_s_raw = 0, sum_u = 0;
+  CalibrationOptions raw;
+  raw.unbias_trimmed_sigma = false;
+  for (int k = 0; k < kBatches; ++k) {
+    const Batch b = simulate(rng, 2000, {kBias, 0}, kSigma, {2.0});
+    const AnchorCalibration c = calibrate_anchor(b.range_m, b.truth_m);
+    const AnchorCalibration c_raw = calibrate_anchor(b.range_m, b.truth_m, raw);
+    sum_b += c.bias0_m;
+    sum_b2 += c.bias0_m * c.bias0_m;
+    sum_s += c.sigma_m;
+    sum_s_raw += c_raw.sigma_m;
+    sum_u += c.bias0_u_m;
+  }
+  const double mean_b = sum_b / kBatches;
+  const double sd_b = std::sqrt(sum_b2 / kBatches - mean_b * mean_b);
+  const double mean_s = sum_s / kBatches;
+  const double se_s = kSigma / std::sqrt(2.0 * 2000 * kBatches);
+  std::printf("mean bias %.5f, mean sigma %.5f (uncorrected %.5f), sd(bias)/u %.3f\n", mean_b,
+              mean_s, sum_s_raw / kBatches, sd_b / (sum_u / kBatches));
+  EXPECT_NEAR(mean_b, kBias, 4 * kSigma / std::sqrt(2000.0 * kBatches));
+  EXPECT_NEAR(mean_s, kSigma, 4 * se_s);
+  // Without the correction sigma is ~2.2 % low, far outside the Monte-Carlo bound.
+  EXPECT_LT(sum_s_raw / kBatches, kSigma - 10 * se_s);
+  // Stated uncertainty vs spread of the estimates (the trimmed mean is a little less efficient
+  // than the mean, so allow 20 %).
+  EXPECT_NEAR(sd_b / (sum_u / kBatches), 1.0, 0.2);
+}
+
+TEST(Calibration, OutlierRemovalDropsHalfAPercentAndTheGrossErrors) {
+  constexpr std::uint64_t kSeed = 55;
+  std::printf("Calibration outlier seed %llu\n", static_cast<unsigned long long>(kSeed));
+  std::mt19937_64 rng(kSeed);
+  Batch b = simulate(rng, 4000, {0.6, 0}, 0.04, {1.0, 3.0});
+  // 0.25 % gross errors on each side: +/- 2 m (multipath-like), which shift the mean.
+  for (int k = 0; k < 10; ++k) {
+    b.range_m[static_cast<std::size_t>(k * 97)] += 2.0;
+    b.range_m[static_cast<std::size_t>(k * 97 + 13)] -= 2.0 + 0.1 * k;
+  }
+  const AnchorCalibration c = calibrate_anchor(b.range_m, b.truth_m);
+  ASSERT_EQ(c.status, SolveStatus::kOk);
+  EXPECT_EQ(c.n_rejected, 20);
+  EXPECT_NEAR(static_cast<double>(c.n_rejected) / c.n_samples, 0.005, 1e-12);
+  EXPECT_NEAR(c.bias0_m, 0.6, 4 * 0.04 / std::sqrt(3980.0));
+  EXPECT_NEAR(c.sigma_m, 0.04, 0.1 * 0.04);  // not inflated by the 2 m errors
+  CalibrationOptions none;
+  none.trim_fraction_per_side = 0;
+  const AnchorCalibration c0 = calibrate_anchor(b.range_m, b.truth_m, none);
+  EXPECT_EQ(c0.n_rejected, 0);
+  EXPECT_GT(c0.sigma_m, 0.1);  // the gross errors dominate without trimming
+}
+
+TEST(Calibration, DegenerateInputGivesStatus) {
+  std::vector<double> r = {1.6, 1.6, 1.6}, t = {1.0, 1.0, 1.0};
+  EXPECT_EQ(calibrate_anchor(r, t).status, SolveStatus::kTooFewMeasurements);
+  std::vector<double> t2 = {1.0, 1.0};
+  EXPECT_EQ(calibrate_anchor(r, t2).status, SolveStatus::kInvalidInput);
+  std::vector<double> r20(20, 1.6), t20(20, 1.0);
+  r20[4] = std::numeric_limits<double>::quiet_NaN();
+  const AnchorCalibration nan = calibrate_anchor(r20, t20);
+  EXPECT_EQ(nan.status, SolveStatus::kInvalidInput);
+  EXPECT_TRUE(std::isfinite(nan.bias0_m) && std::isfinite(nan.sigma_m));
+  r20[4] = 1.6;
+  CalibrationOptions aff;
+  aff.bias_shape = BiasShape::kAffine;
+  const AnchorCalibration one_pos = calibrate_anchor(r20, t20, aff);  // all at 1 m
+  EXPECT_EQ(one_pos.status, SolveStatus::kDegenerateGeometry);
+  EXPECT_NEAR(one_pos.bias0_m, 0.6, 1e-12);
+  EXPECT_EQ(one_pos.bias_slope, 0.0);
+}
+
+TEST(CalibrationOptions, ValidateNamesTheBrokenField) {
+  EXPECT_EQ(CalibrationOptions{}.validate(), "");
+  CalibrationOptions o;
+  o.trim_fraction_per_side = 0.3;
+  EXPECT_EQ(o.validate().rfind("trim_fraction_per_side:", 0), 0u);
+  o = {};
+  o.trim_fraction_per_side = -0.1;
+  EXPECT_EQ(o.validate().rfind("trim_fraction_per_side:", 0), 0u);
+  o = {};
+  o.min_samples = 2;
+  EXPECT_EQ(o.validate().rfind("min_samples:", 0), 0u);
+  o = {};
+  o.sigma_floor_m = 0;
+  EXPECT_EQ(o.validate().rfind("sigma_floor_m:", 0), 0u);
+  o = {};
+  o.bias_shape = static_cast<BiasShape>(9);
+  EXPECT_EQ(o.validate().rfind("bias_shape:", 0), 0u);
+  o = {};
+  o.min_samples = 0;
+  const std::vector<double> r(20, 1.0);
+  EXPECT_THROW(calibrate_anchor(r, r, o), PreconditionError);
+}
+
+TEST(Calibration, Table31AsRangeModels) {
+  const auto models = thesis_table_3_1().range_models();
+  ASSERT_EQ(models.size(), 3u);
+  EXPECT_NEAR(models[1].correct(2.695).range_m, 2.0, 1e-12);
+  EXPECT_NEAR(models[2].correct(2.617).sigma_m, 0.038, 1e-15);
+}
+
+}  // namespace
+}  // namespace uwb::follow
