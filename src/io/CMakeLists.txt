@@ -2,5 +2,5 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(SQLite3 REQUIRED)   # the track store (Debian libsqlite3-dev)
 file(GLOB UWB_IO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-uwb_module(NAME io SOURCES ${UWB_IO_SOURCES} DEPS uwb::core uwb::sim
+uwb_module(NAME io SOURCES ${UWB_IO_SOURCES} DEPS uwb::core uwb::sim uwb::follow
            PRIVATE_DEPS nlohmann_json::nlohmann_json yaml-cpp SQLite::SQLite3)
