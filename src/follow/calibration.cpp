@@ -146,7 +146,8 @@ AnchorCalibration calibrate_anchor(std::span<const double> range_m, std::span<co
     x[k] = truth_m[k];
     e[k] = range_m[k] - truth_m[k];  // step 1
   }
-  const std::size_t trim = static_cast<std::size_t>(std::floor(opts.trim_fraction_per_side * static_cast<double>(n)));
+  const double n_d = static_cast<double>(n);
+  const auto trim = static_cast<std::size_t>(std::floor(opts.trim_fraction_per_side * n_d));
   if (n < 2 * trim + static_cast<std::size_t>(opts.min_samples)) {
     out.status = SolveStatus::kTooFewMeasurements;
     return out;
@@ -168,7 +169,7 @@ AnchorCalibration calibrate_anchor(std::span<const double> range_m, std::span<co
   out.n_rejected = static_cast<int>(2 * trim);
   // step 4: sigma, corrected for the trimmed tails with the realised fraction trim / n.
   const double factor =
-      opts.unbias_trimmed_sigma ? trimmed_sigma_factor(static_cast<double>(trim) / static_cast<double>(n)) : 1.0;
+      opts.unbias_trimmed_sigma ? trimmed_sigma_factor(static_cast<double>(trim) / n_d) : 1.0;
   out.bias0_m = f.b0;
   out.bias_slope = f.b1;
   out.sigma_m = f.sigma / factor;

@@ -85,7 +85,8 @@ CalibrationFile parse_calibration(std::string_view json_text, std::string_view f
     c.bias0_m = s.num("bias_m");
     c.bias_slope = s.opt_num("bias_slope").value_or(0.0);
     if (!(c.bias_slope > -1))
-      s.fail("bias_slope", std::string("must be > -1 (got ").append(detail::fmt_num(c.bias_slope)).append(")"),
+      s.fail("bias_slope",
+             std::string("must be > -1 (got ").append(detail::fmt_num(c.bias_slope)).append(")"),
              "out-of-range");
     c.sigma_m = detail::nonneg(s, "sigma_m", s.num("sigma_m"));
     c.bias0_u_m = detail::nonneg(s, "bias_u_m", s.opt_num("bias_u_m")).value_or(0.0);
@@ -96,7 +97,8 @@ CalibrationFile parse_calibration(std::string_view json_text, std::string_view f
       s.fail("n_rejected", "must be <= n_samples", "inconsistent");
     c.status = SolveStatus::kOk;
     if (const auto st = s.opt_text("status"); st && !parse_status(*st, c.status))
-      s.fail("status", std::string("not a status name (got ").append(detail::quote_msg(*st)).append(")"),
+      s.fail("status",
+             std::string("not a status name (got ").append(detail::quote_msg(*st)).append(")"),
              "bad-value");
     out.ids.push_back(std::move(id));
     out.calibration.anchors.push_back(c);

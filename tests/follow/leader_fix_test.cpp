@@ -179,7 +179,8 @@ TEST(LeaderFix, DegenerateInputGivesStatusNotCrash) {
   EXPECT_TRUE(f.uav_p_leader.allFinite());
   EXPECT_EQ(f.cov_m2, Mat2::Zero());
   // Only two anchors in the rig.
-  f = locate_leader(std::span(anchors.data(), 2), std::span(r.data(), 2), std::span(&none, 1), opts);
+  f = locate_leader(std::span(anchors.data(), 2), std::span(r.data(), 2), std::span(&none, 1),
+                    opts);
   EXPECT_EQ(f.status, SolveStatus::kTooFewMeasurements);
   // NaN range.
   auto bad = r;

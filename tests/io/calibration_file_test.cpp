@@ -68,33 +68,35 @@ TEST_P(CalibrationFileErrors, NameLineFieldAndKind) {
   }
 }
 
+// Entries as raw strings; CAL_A is a valid anchor prefix.
+#define CAL_A R"({"id": "a", "bias_m": 0, "sigma_m": 1)"
 INSTANTIATE_TEST_SUITE_P(
     Cases, CalibrationFileErrors,
     ::testing::Values(
         BadCal{"not_object", "[1]", 1, "", "wrong-type"},
         BadCal{"no_anchors", "{}", 1, "anchors", "missing-field"},
-        BadCal{"empty", "{\"anchors\": []}", 1, "anchors", "empty"},
+        BadCal{"empty", R"({"anchors": []})", 1, "anchors", "empty"},
         BadCal{"top_unknown", "{\"anchors\": [],\n \"x\": 1}", 2, "x", "unknown-field"},
-        BadCal{"unknown", "{\"anchors\": [\n{\"id\": \"a\", \"bias_m\": 0, \"sigma_m\": 0.1,\n \"sigma\": 1}]}",
-               3, "anchors[0].sigma", "unknown-field"},
-        BadCal{"missing_sigma", "{\"anchors\": [{\"id\": \"a\", \"bias_m\": 0}]}", 1,
+        BadCal{"unknown", "{\"anchors\": [\n" CAL_A ",\n \"sigma\": 1}]}", 3, "anchors[0].sigma",
+               "unknown-field"},
+        BadCal{"missing_sigma", R"({"anchors": [{"id": "a", "bias_m": 0}]})", 1,
                "anchors[0].sigma_m", "missing-field"},
         BadCal{"negative_sigma",
-               "{\"anchors\": [\n{\"id\": \"a\",\n \"bias_m\": 0,\n \"sigma_m\": -1}]}", 4,
-               "anchors[0].sigma_m", "out-of-range"},
-        BadCal{"slope", "{\"anchors\": [{\"id\": \"a\", \"bias_m\": 0, \"sigma_m\": 1, \"bias_slope\": -1}]}",
-               1, "anchors[0].bias_slope", "out-of-range"},
-        BadCal{"wrong_type", "{\"anchors\": [{\"id\": \"a\", \"bias_m\": \"0.5\", \"sigma_m\": 1}]}",
-               1, "anchors[0].bias_m", "wrong-type"},
-        BadCal{"duplicate",
-               "{\"anchors\": [{\"id\": \"a\", \"bias_m\": 0, \"sigma_m\": 1},\n"
-               "{\"id\": \"a\", \"bias_m\": 0, \"sigma_m\": 1}]}",
-               2, "anchors[1].id", "duplicate-id"},
-        BadCal{"status", "{\"anchors\": [{\"id\": \"a\", \"bias_m\": 0, \"sigma_m\": 1, \"status\": \"fine\"}]}",
-               1, "anchors[0].status", "bad-value"},
-        BadCal{"rejected", "{\"anchors\": [{\"id\": \"a\", \"bias_m\": 0, \"sigma_m\": 1, \"n_samples\": 5, \"n_rejected\": 6}]}",
-               1, "anchors[0].n_rejected", "inconsistent"}),
+               "{\"anchors\": [\n{\"id\": \"a\",\n \"bias_m\": 0,\n"
+               " \"sigma_m\": -1}]}",
+               4, "anchors[0].sigma_m", "out-of-range"},
+        BadCal{"slope", R"({"anchors": [)" CAL_A R"(, "bias_slope": -1}]})", 1,
+               "anchors[0].bias_slope", "out-of-range"},
+        BadCal{"wrong_type", R"({"anchors": [{"id": "a", "bias_m": "0.5", "sigma_m": 1}]})", 1,
+               "anchors[0].bias_m", "wrong-type"},
+        BadCal{"duplicate", R"({"anchors": [)" CAL_A "},\n" CAL_A "}]}", 2, "anchors[1].id",
+               "duplicate-id"},
+        BadCal{"status", R"({"anchors": [)" CAL_A R"(, "status": "fine"}]})", 1,
+               "anchors[0].status", "bad-value"},
+        BadCal{"rejected", R"({"anchors": [)" CAL_A R"(, "n_samples": 5, "n_rejected": 6}]})", 1,
+               "anchors[0].n_rejected", "inconsistent"}),
     [](const ::testing::TestParamInfo<BadCal>& i) { return std::string(i.param.name); });
+#undef CAL_A
 
 TEST(CalibrationFile, WriterRefusesNonFiniteAndMismatchedIds) {
   CalibrationFile f;

@@ -30,9 +30,9 @@ inline constexpr double kThesisBaseline_m = 0.20;
 /// since Z_u points down).
 inline std::array<Vec3, 3> anchor_triangle(double b_m, double z_offset_m = 0.0) {
   std::array<Vec3, 3> uav_p_anchor;
-  for (int i = 0; i < 3; ++i) {
-    const double phi = i * 2.0 * std::numbers::pi / 3.0;
-    uav_p_anchor[static_cast<std::size_t>(i)] = Vec3(b_m * std::cos(phi), b_m * std::sin(phi), z_offset_m);
+  for (std::size_t i = 0; i < 3; ++i) {
+    const double phi = static_cast<double>(i) * 2.0 * std::numbers::pi / 3.0;
+    uav_p_anchor[i] = Vec3(b_m * std::cos(phi), b_m * std::sin(phi), z_offset_m);
   }
   return uav_p_anchor;
 }
