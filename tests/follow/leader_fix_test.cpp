@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <numbers>
 #include <random>
 
 #include "uwb/core/check.hpp"
@@ -162,6 +163,38 @@ TEST(LeaderFix, NoisyNllsCovarianceMatchesSampleCovariance) {
   // Trace of the sample covariance within 15 % of the predicted one (sampling error of a
   // variance with 2000 trials is ~3 %; the linearisation at 3 m with b = 0.2 m adds bias).
   EXPECT_NEAR(S.trace() / C.trace(), 1.0, 0.15) << "sample " << S << "\npredicted " << C;
+}
+
+TEST(LeaderFix, NllsIsMoreAccurateThanLlsAsInFig36) {
+  // Thesis Fig. 3.6: with b = 20 cm and m_i = 5 the NLLS error is below the LLS error.
+  // Table 3.1 sigmas, leaders on a ring of 3 m, h = 1.5 m; seed printed.
+  constexpr std::uint64_t kSeed = 36;
+  std::printf("LLS vs NLLS seed %llu\n", static_cast<unsigned long long>(kSeed));
+  std::mt19937_64 rng(kSeed);
+  const double sigmas[3] = {0.041, 0.048, 0.038};
+  const auto anchors = anchor_triangle(kThesisBaseline_m);
+  std::vector<model::RangeModel> models(3);
+  for (std::size_t i = 0; i < 3; ++i) models[i].sigma = model::RangeSigma{sigmas[i], 0, 1e-3};
+  LeaderFixOptions lls, nlls;
+  lls.method = LeaderMethod::kLinear;
+  lls.height_m = nlls.height_m = 1.5;
+  constexpr int kTrials = 1000;
+  double err_lls = 0, err_nlls = 0;
+  for (int t = 0; t < kTrials; ++t) {
+    const double az = 2.0 * std::numbers::pi * t / kTrials;
+    const Vec3 p(3.0 * std::cos(az), 3.0 * std::sin(az), 1.5);
+    auto r = ranges_to(anchors, p, 5);
+    for (std::size_t i = 0; i < 3; ++i) {
+      std::normal_distribution<double> eta(0.0, sigmas[i]);
+      for (double& x : r[i]) x += eta(rng);
+    }
+    err_lls += (locate_leader(anchors, r, models, lls).uav_p_leader - p).norm();
+    err_nlls += (locate_leader(anchors, r, models, nlls).uav_p_leader - p).norm();
+  }
+  err_lls /= kTrials;
+  err_nlls /= kTrials;
+  std::printf("mean position error: LLS %.4f m, NLLS %.4f m\n", err_lls, err_nlls);
+  EXPECT_LT(err_nlls, err_lls);
 }
 
 TEST(LeaderFix, DegenerateInputGivesStatusNotCrash) {
