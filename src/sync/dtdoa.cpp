@@ -253,7 +253,7 @@ struct DtdoaTag::Impl {
     emit(ev, fix, out);
   }
 
-  /// Closes the open cycle into `fix` and `diffs` (the fast path; close_records wraps it).
+  /// Closes the open cycle into `fix` and `diffs` (the fast path; the record path wraps it).
   DtdoaEvent close(DtdoaFix& fix) {
     if (cycle == kNoCycle) return DtdoaEvent::kNone;
     ++c.cycles;
