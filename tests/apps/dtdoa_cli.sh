@@ -13,31 +13,9 @@ sed -E 's/^duration_s: .*/duration_s: 5/' "$src/scenarios/lab-2.5.yaml" > "$work
   -o "$work/pos.csv" --tdoa "$work/tdoa.jsonl" 2> "$work/log"
 grep -q '2 tags' "$work/log" || fail "expected 2 tags: $(cat "$work/log")"
 grep -q 'clock resets' "$work/log" || fail "no anomaly summary"
-python3 - "$work/lab/records.jsonl" "$work/pos.csv" "$work/tdoa.jsonl" <<'PY'
-import csv, json, math, sys, bisect
-truth = {}
-for line in open(sys.argv[1]):
-    r = json.loads(line)
-    if r["type"] == "truth":
-        truth.setdefault(r["id"], []).append((r["t"], (r["x"], r["y"], r["z"])))
-def at(tid, t):
-    tr = truth[tid]; ts = [x[0] for x in tr]
-    i = min(max(bisect.bisect_left(ts, t), 1), len(tr) - 1)
-    (t0, p0), (t1, p1) = tr[i - 1], tr[i]
-    w = (t - t0) / (t1 - t0) if t1 > t0 else 0
-    return tuple(a + w * (b - a) for a, b in zip(p0, p1))
-errs = [math.dist(at(r["id"], float(r["t"])), (float(r["x"]), float(r["y"]), float(r["z"])))
-        for r in csv.DictReader(open(sys.argv[2]))]
-rmse = math.sqrt(sum(e * e for e in errs) / len(errs))
-print(f"dtdoa: {len(errs)} fixes, 3-D RMSE {rmse:.3f} m")
-assert len(errs) > 2 * 250, len(errs)        # two tags, ~278 cycles each in 5 s
-assert rmse < 0.5, rmse
-n = sum(1 for line in open(sys.argv[3]) if '"type":"tdoa"' in line)
-assert n > 4 * len(errs), n                   # about five differences per fix
-PY
 # --track: the tracking filter's estimates, one per fix, nearer the truth than the raw fixes.
 "$uwbkit" dtdoa --site "$work/lab/site.json" --in "$work/lab/records.jsonl" -o "$work/trk.csv" --track 2> "$work/log2"
-python3 - "$work/lab/records.jsonl" "$work/pos.csv" "$work/trk.csv" <<'PY'
+python3 - "$work/lab/records.jsonl" "$work/pos.csv" "$work/tdoa.jsonl" "$work/trk.csv" <<'PY'
 import csv, json, math, sys, bisect
 truth = {}
 for line in open(sys.argv[1]):
@@ -54,8 +32,13 @@ def rmse(path):
     rows = list(csv.DictReader(open(path)))
     e = [math.dist(at(r["id"], float(r["t"])), (float(r["x"]), float(r["y"]), float(r["z"]))) for r in rows]
     return len(rows), math.sqrt(sum(x * x for x in e) / len(e))
-(n_raw, raw), (n_trk, trk) = rmse(sys.argv[2]), rmse(sys.argv[3])
-print(f"dtdoa --track: {n_trk} estimates, 3-D RMSE {trk:.3f} m (raw fixes {raw:.3f} m)")
+(n_raw, raw), (n_trk, trk) = rmse(sys.argv[2]), rmse(sys.argv[4])
+print(f"dtdoa: {n_raw} fixes, 3-D RMSE {raw:.3f} m")
+assert n_raw > 2 * 250, n_raw                 # two tags, ~278 cycles each in 5 s
+assert raw < 0.5, raw
+n = sum(1 for line in open(sys.argv[3]) if '"type":"tdoa"' in line)
+assert n > 4 * n_raw, n                       # about five differences per fix
+print(f"dtdoa --track: {n_trk} estimates, 3-D RMSE {trk:.3f} m")
 assert n_trk == n_raw, (n_trk, n_raw)
 assert trk < 0.9 * raw, (trk, raw)
 PY

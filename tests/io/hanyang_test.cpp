@@ -236,38 +236,60 @@ TEST(HanyangStatic, RealFileMeanMatchesItsOwnSummaryRow) {
 // `uwbkit hanyang run --gated`: 0.1 s epochs, latest range per anchor, LOS channel model, 2-D
 // with the tag height known, Gauss-Newton, range-jump + position-jump gates) must beat the
 // authors' published LS 2-D RMSE on every LOS case, scored with their protocol.
-TEST(HanyangPipeline, GatedRangesOnlyBeatsPublishedLsOnEveryLosCase) {
-  SKIP_WITHOUT_DATA();
+// The LOS cases' fixes with the pipeline of docs/validation.md: 2-D at the known tag height,
+// the LOS bias model, the given gates; the scored errors and the in-window epoch count.
+struct LosRun {
+  PublishedRmse pub;
+  solve::TrackError err;
+  std::size_t epochs_in = 0;
+};
+
+template <class Post>
+LosRun run_los_case(const char* name, const solve::RangeTrackerOptions& t, Post post) {
+  LosRun out;
+  const DynamicCase c = read_dynamic_case(kLos / name);
+  out.pub = read_rmsd_results(kLos / name / "RMSD_results.txt");
+  solve::EpochOptions eo;
+  eo.window_s = kEpochWindow_s;
+  eo.latest_per_anchor = true;
+  solve::RangeTracker tracker(c.site, t);
+  std::vector<double> epoch_t;
+  const std::vector<PositionRecord> est = post(solve::track_epochs(tracker, c.ranges, eo, &epoch_t));
+  const auto w = protocol_window(c.truth, c.trajectory);
+  EXPECT_TRUE(w.has_value());
+  if (!w) return out;
+  out.err = solve::track_error(protocol_truth(c.truth, *w), in_window(est, *w));
+  for (double te : epoch_t) out.epochs_in += (te >= w->t_start && te <= w->t_end) ? 1 : 0;
+  return out;
+}
+
+solve::RangeTrackerOptions los_options() {
   solve::RangeTrackerOptions t;
   t.solve.dim = 2;
   t.solve.known_height_m = kTagAntennaHeight_m;
   t.bias = model::kHanyangLosBias;
   t.sigma = model::kHanyangLosSigma;
+  return t;
+}
+
+constexpr const char* kLosCases[] = {"Trajectory_A/Case_1", "Trajectory_A/Case_2", "Trajectory_B/Case_3",
+                                     "Trajectory_B/Case_4"};
+
+TEST(HanyangPipeline, GatedRangesOnlyBeatsPublishedLsOnEveryLosCase) {
+  SKIP_WITHOUT_DATA();
+  solve::RangeTrackerOptions t = los_options();
   t.range_jump_m = kRangeJumpGate_m;
   t.position_jump_m = kPositionJumpGate_m;
   t.max_speed_mps = kMaxWalkSpeed_mps;
   t.reopen_after = kGateReopenAfter;
-  for (const char* name : {"Trajectory_A/Case_1", "Trajectory_A/Case_2", "Trajectory_B/Case_3",
-                           "Trajectory_B/Case_4"}) {
+  for (const char* name : kLosCases) {
     SCOPED_TRACE(name);
-    const DynamicCase c = read_dynamic_case(kLos / name);
-    const PublishedRmse pub = read_rmsd_results(kLos / name / "RMSD_results.txt");
-    ASSERT_TRUE(pub.ls_2d.has_value());
-    solve::EpochOptions eo;
-    eo.window_s = kEpochWindow_s;
-    eo.latest_per_anchor = true;
-    solve::RangeTracker tracker(c.site, t);
-    std::vector<double> epoch_t;
-    const std::vector<PositionRecord> est = solve::track_epochs(tracker, c.ranges, eo, &epoch_t);
-    const auto w = protocol_window(c.truth, c.trajectory);
-    ASSERT_TRUE(w.has_value());
-    const auto err = solve::track_error(protocol_truth(c.truth, *w), in_window(est, *w));
+    const LosRun r = run_los_case(name, t, [](std::vector<PositionRecord> v) { return v; });
+    ASSERT_TRUE(r.pub.ls_2d.has_value());
     // At least 70 % of the in-window epochs must give a scored fix (no winning by silence).
-    std::size_t epochs_in = 0;
-    for (double te : epoch_t) epochs_in += (te >= w->t_start && te <= w->t_end) ? 1 : 0;
-    EXPECT_GE(static_cast<double>(err.stats_2d.n), 0.7 * static_cast<double>(epochs_in));
-    EXPECT_LT(err.stats_2d.rmse, *pub.ls_2d) << "ours " << err.stats_2d.rmse << " m vs LS "
-                                             << *pub.ls_2d << " m";
+    EXPECT_GE(static_cast<double>(r.err.stats_2d.n), 0.7 * static_cast<double>(r.epochs_in));
+    EXPECT_LT(r.err.stats_2d.rmse, *r.pub.ls_2d) << "ours " << r.err.stats_2d.rmse << " m vs LS "
+                                                 << *r.pub.ls_2d << " m";
   }
 }
 
@@ -276,41 +298,23 @@ TEST(HanyangPipeline, GatedRangesOnlyBeatsPublishedLsOnEveryLosCase) {
 // ESKF, which used an IMU, on every LOS case with ranges only, and keep >= 75 % of the epochs.
 TEST(HanyangPipeline, TrackedRangesOnlyBeatPublishedEskfOnEveryLosCase) {
   SKIP_WITHOUT_DATA();
-  solve::RangeTrackerOptions t;
-  t.solve.dim = 2;
-  t.solve.known_height_m = kTagAntennaHeight_m;
-  t.bias = model::kHanyangLosBias;
-  t.sigma = model::kHanyangLosSigma;
-  for (const char* name : {"Trajectory_A/Case_1", "Trajectory_A/Case_2", "Trajectory_B/Case_3",
-                           "Trajectory_B/Case_4"}) {
-    SCOPED_TRACE(name);
-    const DynamicCase c = read_dynamic_case(kLos / name);
-    const PublishedRmse pub = read_rmsd_results(kLos / name / "RMSD_results.txt");
-    ASSERT_TRUE(pub.eskf_2d.has_value());
-    solve::EpochOptions eo;
-    eo.window_s = kEpochWindow_s;
-    eo.latest_per_anchor = true;
-    solve::RangeTracker tracker(c.site, t);
-    std::vector<double> epoch_t;
-    const std::vector<PositionRecord> fixes = solve::track_epochs(tracker, c.ranges, eo, &epoch_t);
+  const auto tracked = [](std::vector<PositionRecord> fixes) {
     filter::FixTracker<2> kf;
-    std::vector<PositionRecord> est;
-    for (const PositionRecord& f : fixes) {
+    for (PositionRecord& f : fixes) {
       const auto e = kf.push(f.t, Eigen::Vector2d(f.x, f.y), unpack_cov(f.cov).topLeftCorner<2, 2>());
-      PositionRecord r = f;
-      r.x = e.p.x();
-      r.y = e.p.y();
-      est.push_back(r);
+      f.x = e.p.x();
+      f.y = e.p.y();
     }
-    const auto w = protocol_window(c.truth, c.trajectory);
-    ASSERT_TRUE(w.has_value());
-    const auto err = solve::track_error(protocol_truth(c.truth, *w), in_window(est, *w));
-    std::size_t epochs_in = 0;
-    for (double te : epoch_t) epochs_in += (te >= w->t_start && te <= w->t_end) ? 1 : 0;
+    return fixes;
+  };
+  for (const char* name : kLosCases) {
+    SCOPED_TRACE(name);
+    const LosRun r = run_los_case(name, los_options(), tracked);
+    ASSERT_TRUE(r.pub.eskf_2d.has_value());
     std::printf("%s: tracked RMSE %.3f m over %zu fixes (%.1f %% of epochs), published ESKF %.3f m\n", name,
-                err.stats_2d.rmse, err.stats_2d.n,
-                100.0 * static_cast<double>(err.stats_2d.n) / static_cast<double>(epochs_in), *pub.eskf_2d);
-    EXPECT_GE(static_cast<double>(err.stats_2d.n), 0.75 * static_cast<double>(epochs_in));
-    EXPECT_LT(err.stats_2d.rmse, *pub.eskf_2d);
+                r.err.stats_2d.rmse, r.err.stats_2d.n,
+                100.0 * static_cast<double>(r.err.stats_2d.n) / static_cast<double>(r.epochs_in), *r.pub.eskf_2d);
+    EXPECT_GE(static_cast<double>(r.err.stats_2d.n), 0.75 * static_cast<double>(r.epochs_in));
+    EXPECT_LT(r.err.stats_2d.rmse, *r.pub.eskf_2d);
   }
 }
