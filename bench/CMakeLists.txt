@@ -14,8 +14,12 @@ target_link_libraries(uwb_sim_rate PRIVATE uwb::sim uwb::io)
 uwb_target_defaults(uwb_sim_rate)
 
 # TDoA fixes per second: the fixed-size FixedTdoa path against the general solve_tdoa (ratio).
+# The allocation counter both rate benchmarks report with (malloc_count.hpp).
+add_library(uwb_bench_malloc_count STATIC malloc_count.cpp)
+uwb_target_defaults(uwb_bench_malloc_count)
+
 add_executable(uwb_tdoa_rate tdoa_rate.cpp)
-target_link_libraries(uwb_tdoa_rate PRIVATE uwb::solve)
+target_link_libraries(uwb_tdoa_rate PRIVATE uwb::solve uwb_bench_malloc_count)
 uwb_target_defaults(uwb_tdoa_rate)
 
 # The DTDoA tag pipeline: rx records in, fixes out, on the fixed and the general TDoA solver.
@@ -26,5 +30,5 @@ uwb_target_defaults(uwb_dtdoa_rate)
 # EKF scalar range updates: uwb::filter against a C-style re-implementation of the Crazyflie
 # firmware's kalmanCoreScalarUpdate in the same run (bench/compare_numpy_ekf.py adds numpy).
 add_executable(uwb_ekf_range_rate ekf_range_rate.cpp)
-target_link_libraries(uwb_ekf_range_rate PRIVATE uwb::filter)
+target_link_libraries(uwb_ekf_range_rate PRIVATE uwb::filter uwb_bench_malloc_count)
 uwb_target_defaults(uwb_ekf_range_rate)

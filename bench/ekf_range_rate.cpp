@@ -31,7 +31,6 @@
 // bench/compare_numpy_ekf.py.
 // Usage: uwb_ekf_range_rate [--n N] [--min-seconds S] [--rounds R] [--input F --output F]
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -44,29 +43,8 @@
 #include "uwb/filter/extended_kalman_filter.hpp"
 #include "uwb/filter/range_measurement.hpp"
 
-// Allocation counter: malloc / calloc / realloc interposed and forwarded to glibc.
-namespace {
-std::atomic<long> g_mallocs{0};
-}  // namespace
-#if defined(__GLIBC__) && !defined(__SANITIZE_ADDRESS__)
-extern "C" {
-void* __libc_malloc(std::size_t);
-void* __libc_calloc(std::size_t, std::size_t);
-void* __libc_realloc(void*, std::size_t);
-void* malloc(std::size_t n) {
-  g_mallocs.fetch_add(1, std::memory_order_relaxed);
-  return __libc_malloc(n);
-}
-void* calloc(std::size_t n, std::size_t s) {
-  g_mallocs.fetch_add(1, std::memory_order_relaxed);
-  return __libc_calloc(n, s);
-}
-void* realloc(void* p, std::size_t n) {
-  g_mallocs.fetch_add(1, std::memory_order_relaxed);
-  return __libc_realloc(p, n);
-}
-}
-#endif
+#include "malloc_count.hpp"
+
 
 namespace {
 
@@ -293,13 +271,13 @@ int main(int argc, char** argv) {
   // One pass each from the start for the agreement check and the allocation count.
   Uwb u0(uwb::filter::KalmanOptions{}), u1(gate_off);
   Peer p0;
-  long b = g_mallocs.load();
+  long b = uwb_bench::malloc_count();
   u0.pass(ms, false);
-  const double allocs_uwb = static_cast<double>(g_mallocs.load() - b) / static_cast<double>(ms.size());
+  const double allocs_uwb = static_cast<double>(uwb_bench::malloc_count() - b) / static_cast<double>(ms.size());
   u1.pass(ms, false);
-  b = g_mallocs.load();
+  b = uwb_bench::malloc_count();
   p0.pass(ms, false);
-  const double allocs_peer = static_cast<double>(g_mallocs.load() - b) / static_cast<double>(ms.size());
+  const double allocs_peer = static_cast<double>(uwb_bench::malloc_count() - b) / static_cast<double>(ms.size());
   double max_dp = 0;
   for (int i = 0; i < 3; ++i) max_dp = std::max(max_dp, std::abs(u1.ekf.state()(i) - p0.core.S[i]));
   if (!output.empty()) {

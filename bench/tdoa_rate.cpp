@@ -15,7 +15,6 @@
 // counted), the fixed path's mean iteration count, and the largest distance between the fixed and general estimates.
 // Usage: uwb_tdoa_rate [--problems N] [--min-seconds S] [--rounds R]
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -27,30 +26,8 @@
 #include "uwb/solve/fixed_tdoa.hpp"
 #include "uwb/solve/tdoa.hpp"
 
-// Allocation counter: malloc / calloc / realloc interposed and forwarded to glibc (operator new
-// and Eigen's aligned allocator both end there).
-namespace {
-std::atomic<long> g_news{0};
-}  // namespace
-#if defined(__GLIBC__) && !defined(__SANITIZE_ADDRESS__)
-extern "C" {
-void* __libc_malloc(std::size_t);
-void* __libc_calloc(std::size_t, std::size_t);
-void* __libc_realloc(void*, std::size_t);
-void* malloc(std::size_t n) {
-  g_news.fetch_add(1, std::memory_order_relaxed);
-  return __libc_malloc(n);
-}
-void* calloc(std::size_t n, std::size_t s) {
-  g_news.fetch_add(1, std::memory_order_relaxed);
-  return __libc_calloc(n, s);
-}
-void* realloc(void* p, std::size_t n) {
-  g_news.fetch_add(1, std::memory_order_relaxed);
-  return __libc_realloc(p, n);
-}
-}
-#endif
+#include "malloc_count.hpp"
+
 
 namespace {
 
@@ -153,9 +130,9 @@ void run(const char* label, const Set& s, const Options& o, double min_seconds, 
   };
   // Allocations per solve, one pass each.
   const auto allocs = [&](auto& f) {
-    const long b = g_news.load();
+    const long b = uwb_bench::malloc_count();
     f();
-    return static_cast<double>(g_news.load() - b) / static_cast<double>(s.obs.size());
+    return static_cast<double>(uwb_bench::malloc_count() - b) / static_cast<double>(s.obs.size());
   };
   Timing tf, tr, tg;
   tf.allocs_per_solve = allocs(fixed_all);
