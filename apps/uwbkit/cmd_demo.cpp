@@ -66,14 +66,6 @@ class TagSink final : public uwb::sim::Sink {
   uwb::sim::RecordSink inner_;
 };
 
-std::string read_text(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  if (!f) throw uwb::io::InputError(path, 0, "", "cannot read").with_kind("io");
-  std::ostringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
-
 // The site the tags position against: every fixed anchor, the protocol's master marked.
 uwb::Site site_of(const uwb::sim::Scenario& s, const std::string& master) {
   uwb::Site site;
@@ -107,19 +99,6 @@ std::uint64_t anomaly_total(const uwb::sync::DtdoaCounters& c) {
   std::uint64_t n = 0;
   for (const auto& [k, v] : anomaly_counts(c)) n += v;
   return n;
-}
-
-// Runs gnuplot on `script`; throws naming the figure when it fails.
-void run_gnuplot(const fs::path& script, const fs::path& png) {
-  const std::string cmd = "gnuplot '" + script.string() + "' 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) throw std::runtime_error(png.string() + ": cannot run gnuplot");
-  std::string output;
-  char buf[256];
-  while (std::fgets(buf, sizeof buf, p)) output += buf;
-  const int rc = pclose(p);
-  if (rc != 0)
-    throw std::runtime_error(png.string() + ": gnuplot failed (install Debian package gnuplot-nox): " + output);
 }
 
 struct TagTrack {
@@ -197,7 +176,7 @@ void plot_demo(const fs::path& png, const uwb::sim::Scenario& s, const uwb::Site
        << "  $cdf3 using 1:2 with lines lw 2 lc rgb '#d62728' title '3-D'\n"
        << "unset multiplot\n";
   }
-  run_gnuplot(script, png);
+  run_gnuplot(script.string(), png.string());
   fs::remove(script);
 }
 

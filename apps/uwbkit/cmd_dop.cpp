@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "command.hpp"
+#include "common.hpp"
 #include "uwb/io/site.hpp"
 #include "uwb/solve/dop.hpp"
 
@@ -60,16 +61,13 @@ void plot_png(const DopArgs& a, const uwb::Site& site, int column, const std::st
        << "  $anchors using 1:2 with points pt 7 ps 1.5 lc rgb 'black' title 'anchors', \\\n"
        << "  $anchors using 1:2:3 with labels offset 1,1 notitle\n";
   }
-  const std::string cmd = "gnuplot '" + script + "' 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) throw std::runtime_error("--plot: cannot run gnuplot");
-  std::string output;
-  char buf[256];
-  while (std::fgets(buf, sizeof buf, p)) output += buf;
-  const int rc = pclose(p);
+  try {
+    run_gnuplot(script, "--plot");
+  } catch (...) {
+    std::remove(script.c_str());
+    throw;
+  }
   std::remove(script.c_str());
-  if (rc != 0)
-    throw std::runtime_error("--plot: gnuplot failed (install Debian package gnuplot-nox): " + output);
 }
 
 int run_dop(const DopArgs& a) {

@@ -1,8 +1,12 @@
 // Shared helpers of the uwbkit subcommands (see common.hpp).
 #include "common.hpp"
 
+#include <cstdio>
 #include <filesystem>
+#include <stdexcept>
+#include <fstream>
 #include <iostream>
+#include <sstream>
 #include <unistd.h>
 
 #include "uwb/io/jsonl.hpp"
@@ -71,6 +75,25 @@ void Progress::update(std::size_t done) {
 
 void Progress::finish() {
   if (shown_ && isatty(STDERR_FILENO)) std::fprintf(stderr, "\r\033[K");
+}
+
+std::string read_text(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw uwb::io::InputError(path, 0, "", "cannot read").with_kind("io");
+  std::ostringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+void run_gnuplot(const std::string& script, const std::string& what) {
+  const std::string cmd = "gnuplot '" + script + "' 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) throw std::runtime_error(what + ": cannot run gnuplot");
+  std::string output;
+  char buf[256];
+  while (std::fgets(buf, sizeof buf, p)) output += buf;
+  if (pclose(p) != 0)
+    throw std::runtime_error(what + ": gnuplot failed (install Debian package gnuplot-nox): " + output);
 }
 
 }  // namespace uwbkit

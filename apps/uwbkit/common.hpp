@@ -37,6 +37,13 @@ class RecordSink {
 
 /// A progress line on stderr ("locate: 41 % (4100/10000)"), redrawn at most every 0.2 s,
 /// only when stderr is a terminal or the run is longer than two seconds.
+/// The whole file as text; throws InputError (kind io) naming it when it cannot be read.
+std::string read_text(const std::string& path);
+
+/// Runs gnuplot on the script file `script`; throws std::runtime_error starting with `what`
+/// (the figure's path or the option that asked for it) when gnuplot is missing or fails.
+void run_gnuplot(const std::string& script, const std::string& what);
+
 class Progress {
  public:
   Progress(std::string label, std::size_t total);
