@@ -44,6 +44,7 @@ struct FollowArgs {
   double latency_s = 0.02;
   double gain = 1.0;
   double max_speed_mps = 2.0;
+  double retreat = 0;
   double from_s = 5.0;
   std::optional<double> duration_s;
   std::optional<std::uint64_t> seed;
@@ -172,6 +173,7 @@ int run_follow(const FollowArgs& a) {
   o.follower.desired_distance_m = a.distance_m;
   o.follower.gain_per_s = a.gain;
   o.follower.max_speed_mps = a.max_speed_mps;
+  o.follower.retreat_gain_per_s = a.retreat;
   o.follower.predict_motion = !a.literal;
   if (a.fix_cov == "mc")
     o.fix_cov_trials = a.fix_cov_trials;
@@ -220,6 +222,7 @@ int run_follow(const FollowArgs& a) {
       {"method", a.method},
       {"repeats", a.repeats},
       {"desired_distance_m", a.distance_m},
+      {"retreat_gain_per_s", a.retreat},
       {"assumed_tag_height_m", a.tag_height_m},
       {"command_latency_s", a.latency_s},
       {"fix_cov", a.fix_cov},
@@ -316,6 +319,9 @@ const Command kFollow{
           ->check(CLI::NonNegativeNumber)->capture_default_str();
       sub.add_option("--max-speed", a->max_speed_mps, "Set-point speed limit [m/s]")
           ->check(CLI::PositiveNumber)->capture_default_str();
+      sub.add_option("--retreat", a->retreat,
+                     "Closer than d*: back away at this gain [1/s] (0: stop only, as the thesis)")
+          ->check(CLI::NonNegativeNumber)->capture_default_str();
       sub.add_option("--fix-cov", a->fix_cov,
                      "R of the KF: mc (Monte Carlo of this rig's fix error), thesis (3.1.2's R) "
                      "or solver (each fix's own covariance)")

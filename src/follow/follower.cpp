@@ -38,6 +38,7 @@ std::string FollowerOptions::validate() const {
   if (!finite_nonneg(yaw_gain_per_s)) return "yaw_gain_per_s: must be >= 0 and finite";
   if (!finite_pos(max_yaw_rate_rps)) return "max_yaw_rate_rps: must be > 0 and finite";
   if (!finite_nonneg(min_leader_speed_mps)) return "min_leader_speed_mps: must be >= 0 and finite";
+  if (!finite_nonneg(retreat_gain_per_s)) return "retreat_gain_per_s: must be >= 0 and finite";
   if (!finite_nonneg(velocity_smoothing_s)) return "velocity_smoothing_s: must be >= 0 and finite";
   if (!finite_pos(max_gap_s)) return "max_gap_s: must be > 0 and finite";
   if (std::string e = kalman.validate(); !e.empty()) return std::string("kalman.").append(e);
@@ -170,12 +171,11 @@ void Follower::control(FollowerStep& out) const {
   out.uav_p_desired = p - d * u;
   out.yaw_rate_cmd_rps = std::clamp(opts_.yaw_gain_per_s * std::atan2(p.y(), p.x()),
                                     -opts_.max_yaw_rate_rps, opts_.max_yaw_rate_rps);
+  Vec2 cmd = opts_.gain_per_s * out.uav_p_desired + v;
   if (dist < d) {
     out.stopped = true;
-    out.v_cmd_mps.setZero();
-    return;
+    cmd = dist > 0 ? Vec2(-opts_.retreat_gain_per_s * (d - dist) * (p / dist)) : Vec2::Zero();
   }
-  Vec2 cmd = opts_.gain_per_s * out.uav_p_desired + v;
   const double n = cmd.norm();
   if (n > opts_.max_speed_mps) cmd *= opts_.max_speed_mps / n;
   out.v_cmd_mps = cmd;

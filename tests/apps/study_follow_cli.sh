@@ -93,4 +93,32 @@ bad follow-bias --trials 0
 bad follow-repeats --trials 1
 bad follow-bias --threads 0
 bad follow-repeats --distance-min 5 --distance-max 3
+bad follow-tracking --runs 0
+bad follow-tracking --duration 2
+
+# Fig. 3.10: the closed loop over seeded runs; the same histogram on one thread and on two.
+for th in 1 2; do
+  "$uwbkit" study follow-tracking --runs 2 --duration 30 --seed 5 --threads $th -q \
+    -o "$work/trk$th" > "$work/trk$th.out" || fail "follow-tracking --threads $th"
+done
+cmp -s "$work/trk1/follow_tracking_hist.csv" "$work/trk2/follow_tracking_hist.csv" \
+  || fail "follow-tracking: thread count changed the histogram"
+[ -s "$work/trk1/follow_tracking.png" ] || fail "follow-tracking: no PNG"
+cat "$work/trk1.out"
+python3 - "$work/trk1.out" <<'PY'
+import sys
+rows = {}
+for l in open(sys.argv[1]):
+    for name in ("scenario path", "walker (turn", "walker, --retreat"):
+        if l.startswith(name):
+            f = l.split("|")
+            rows[name] = (float(f[3].split()[0]), float(f[4].split("/")[1]))
+assert len(rows) == 3, rows
+rmse, _ = rows["scenario path"]
+assert rmse < 0.2, f"tracking RMSE {rmse} m on the scenario path"
+_, p5 = rows["walker (turn"]
+_, p5r = rows["walker, --retreat"]
+assert p5r > p5, f"retreat did not keep the leader further away (p5 {p5r} vs {p5})"
+print(f"follow-tracking: path RMSE {rmse:.3f} m; walker p5 distance {p5:.2f} -> {p5r:.2f} m with retreat")
+PY
 echo "study follow CLI: all checks passed"

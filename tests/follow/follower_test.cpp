@@ -82,6 +82,15 @@ TEST(Follower, StopsWhenTheLeaderIsCloserThanDesired) {
   EXPECT_TRUE(s.stopped);
   EXPECT_EQ(s.v_cmd_mps, Vec2::Zero());
   EXPECT_EQ(f.counters().stops, 1u);
+
+  FollowerOptions o = small_r();
+  o.retreat_gain_per_s = 2.0;  // extension: back away along the line of sight
+  Follower g(triangle(), {model::RangeModel{}}, o);
+  feed(g, w, 5);
+  const FollowerStep r = g.step(0.0, w.uav, w.h);
+  EXPECT_TRUE(r.stopped);
+  const Vec2 away = -2.0 * (2.0 - w.in_uav().norm()) * w.in_uav().normalized();
+  EXPECT_LT((r.v_cmd_mps - away).norm(), 1e-9);
 }
 
 // Eq. (3.6): a leader fixed in the world, seen from a UAV that turns and moves, is predicted
@@ -203,6 +212,8 @@ TEST(Follower, OptionsNameTheBrokenField) {
             "fix_cov_m2: must be symmetric positive definite");
   EXPECT_EQ(broken([](auto& o) { o.max_yaw_rate_rps = 0; }),
             "max_yaw_rate_rps: must be > 0 and finite");
+  EXPECT_EQ(broken([](auto& o) { o.retreat_gain_per_s = -1; }),
+            "retreat_gain_per_s: must be >= 0 and finite");
   EXPECT_EQ(broken([](auto& o) { o.velocity_smoothing_s = -1; }),
             "velocity_smoothing_s: must be >= 0 and finite");
   EXPECT_EQ(broken([](auto& o) { o.kalman.gate.probability = 2; }),

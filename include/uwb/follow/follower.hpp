@@ -62,6 +62,9 @@ struct FollowerOptions {
   double yaw_gain_per_s = 1.5;       ///< k_yaw [1/s]; >= 0
   double max_yaw_rate_rps = 1.0;     ///< [rad/s]; > 0
   double min_leader_speed_mps = 0.3; ///< slower: p_d on the line of sight [m/s]; >= 0
+  /// Extension of the stop rule: when closer than d*, back away along the line of sight at
+  /// this gain times the shortfall (d* - |p_f|) [1/s]; 0 (default) only stops, as the thesis.
+  double retreat_gain_per_s = 0;
   double velocity_smoothing_s = 0.5; ///< time constant of the leader-velocity average [s]; >= 0
   double max_gap_s = 1.0;            ///< a longer gap between steps restarts the filter; > 0
   filter::KalmanOptions kalman;      ///< gate and re-open rule of the KF
@@ -89,7 +92,8 @@ struct FollowerStep {
   Vec2 uav_p_desired = Vec2::Zero();     ///< p_d [m]
   Vec2 v_cmd_mps = Vec2::Zero();         ///< velocity set-point [m/s]
   double yaw_rate_cmd_rps = 0;           ///< yaw-rate set-point, clockwise from above [rad/s]
-  bool stopped = false;                  ///< the stop rule held the UAV (|p_f| < d*)
+  bool stopped = false;                  ///< the stop rule held the UAV (|p_f| < d*); with
+                                         ///< retreat_gain_per_s > 0 it backs away instead
 };
 
 struct FollowerCounters {
