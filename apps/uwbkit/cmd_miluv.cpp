@@ -4,6 +4,12 @@
 // exchange's own stamps (or the receivers' CFO readings, or none); the motion capture predicts
 // it (robot pose + tag lever arm rotated by the attitude, anchor positions from the devkit);
 // the errors are summarised per responder (anchor 0-5, or any tag) and per LOS / NLOS class.
+//
+// `uwbkit miluv ranges`: the DS-TWR ranges of uwb_range.csv (docs/validation.md, "MILUV DS-TWR
+// ranges"): recomputes every range from its six raw stamps with the 32-bit wraps unwrapped and
+// checks it against the file's `range` (5 mm), reports the range error against the mocap truth
+// per link type, and cuts the run into epochs of per-pair distance matrices (measured, mask,
+// truth positions at the epoch's centre), which `--matrices` writes as JSON lines.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -12,9 +18,12 @@
 #include <iomanip>
 #include <map>
 #include <memory>
+#include <numeric>
 #include <set>
 #include <string>
 #include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include "command.hpp"
 #include "uwb/io/miluv.hpp"
@@ -200,8 +209,287 @@ int run_passive(const PassiveArgs& a) {
   return err["all"].empty() ? kExitFailure : kExitOk;
 }
 
+struct RangesArgs {
+  std::string data = "../shared/data/miluv";
+  std::string experiment = "cirObstacles_3_random_0";
+  std::string config;
+  std::string matrices;
+  std::string reduce = "median";
+  double epoch_s = 0.5;
+  bool lenient = false;
+};
+
+/// The acceptance of the recomputation (issue 6): every row within this of the file's `range`.
+constexpr double kRecomputeTol_m = 5e-3;
+
+/// Link classes of a pair of nodes, in print order.
+enum class LinkClass { kAnchorAnchor, kTagAnchorLos, kTagAnchorNlos, kTagTagRobots, kTagTagSame };
+constexpr LinkClass kLinkClasses[] = {LinkClass::kAnchorAnchor, LinkClass::kTagAnchorLos,
+                                      LinkClass::kTagAnchorNlos, LinkClass::kTagTagRobots,
+                                      LinkClass::kTagTagSame};
+const char* link_name(LinkClass c) {
+  switch (c) {
+    case LinkClass::kAnchorAnchor: return "anchor-anchor";
+    case LinkClass::kTagAnchorLos: return "tag-anchor LOS (0,2,5)";
+    case LinkClass::kTagAnchorNlos: return "tag-anchor NLOS (1,3,4)";
+    case LinkClass::kTagTagRobots: return "tag-tag, two robots";
+    case LinkClass::kTagTagSame: return "tag-tag, same robot";
+  }
+  return "?";
+}
+LinkClass link_class(const mv::Experiment& e, int a, int b) {
+  const bool aa = e.anchors.count(a) > 0, ba = e.anchors.count(b) > 0;
+  if (aa && ba) return LinkClass::kAnchorAnchor;
+  if (aa || ba) {
+    const int anchor = aa ? a : b;
+    return kNlosAnchors.count(anchor) ? LinkClass::kTagAnchorNlos : LinkClass::kTagAnchorLos;
+  }
+  const auto ta = e.tags.find(a), tb = e.tags.find(b);
+  const bool same =
+      ta != e.tags.end() && tb != e.tags.end() && ta->second.robot == tb->second.robot;
+  return same ? LinkClass::kTagTagSame : LinkClass::kTagTagRobots;
+}
+
+/// The q-quantile (0..1) of v, by nearest rank.
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const double pos = q * static_cast<double>(v.size() - 1);
+  return v[static_cast<std::size_t>(std::ceil(pos))];
+}
+
+nlohmann::json matrix_json(const Eigen::MatrixXd& m, const mv::EpochMatrices& ep, bool masked) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (Eigen::Index i = 0; i < m.rows(); ++i) {
+    nlohmann::json row = nlohmann::json::array();
+    for (Eigen::Index j = 0; j < m.cols(); ++j) {
+      const bool present = masked ? (i == j || ep.mask(i, j))
+                                  : (ep.truth_valid(i) && ep.truth_valid(j));
+      if (present) row.push_back(m(i, j));
+      else row.push_back(nullptr);
+    }
+    rows.push_back(std::move(row));
+  }
+  return rows;
+}
+
+void write_matrices(const std::string& path, const mv::DistanceMatrices& dm) {
+  std::ofstream out(path);
+  if (!out) throw std::invalid_argument("--matrices: cannot write " + path);
+  for (const mv::EpochMatrices& ep : dm.epochs) {
+    nlohmann::json mask = nlohmann::json::array(), count = nlohmann::json::array(),
+                   pos = nlohmann::json::array();
+    for (Eigen::Index i = 0; i < ep.mask.rows(); ++i) {
+      nlohmann::json mr = nlohmann::json::array(), cr = nlohmann::json::array();
+      for (Eigen::Index j = 0; j < ep.mask.cols(); ++j) {
+        mr.push_back(ep.mask(i, j) ? 1 : 0);
+        cr.push_back(ep.n_ranges(i, j));
+      }
+      mask.push_back(std::move(mr));
+      count.push_back(std::move(cr));
+      if (ep.truth_valid(i))
+        pos.push_back({ep.truth_p_world(0, i), ep.truth_p_world(1, i), ep.truth_p_world(2, i)});
+      else
+        pos.push_back(nullptr);
+    }
+    const nlohmann::json j = {
+        {"type", "distance_matrix"},
+        {"t", ep.t_mid_s},
+        {"t_begin", ep.t_begin_s},
+        {"t_end", ep.t_end_s},
+        {"nodes", dm.nodes},
+        {"n_anchors", dm.n_anchors},
+        {"reduce", dm.options.reduce == mv::MatrixOptions::Reduce::kMean ? "mean" : "median"},
+        {"measured_m", matrix_json(ep.measured_m, ep, true)},
+        {"mask", mask},
+        {"n_ranges", count},
+        {"truth_p_world", pos},
+        {"truth_m", matrix_json(ep.truth_m, ep, false)},
+    };
+    out << j.dump() << '\n';
+  }
+  if (!out) throw std::runtime_error("--matrices: write failed: " + path);
+}
+
+int run_ranges(const RangesArgs& a) {
+  mv::MatrixOptions mo;
+  mo.epoch_s = a.epoch_s;
+  if (a.reduce == "median") mo.reduce = mv::MatrixOptions::Reduce::kMedian;
+  else if (a.reduce == "mean") mo.reduce = mv::MatrixOptions::Reduce::kMean;
+  else throw std::invalid_argument("--reduce: must be median or mean (got '" + a.reduce + "')");
+  if (const std::string why = mo.validate(); !why.empty()) {
+    char got[32];
+    std::snprintf(got, sizeof got, "%g", a.epoch_s);
+    throw std::invalid_argument("--epoch: " + why.substr(why.find(':') + 2) + " (got " + got + ")");
+  }
+  const fs::path dir = fs::path(a.data) / a.experiment;
+  if (!fs::is_directory(dir))
+    throw std::invalid_argument("--data/--experiment: no experiment folder " + dir.string());
+  uwb::io::ReadReport report;
+  const mv::Experiment e =
+      mv::read_experiment(dir, a.config.empty() ? std::nullopt : std::optional<fs::path>(a.config),
+                          uwb::io::ReadOptions{.lenient = a.lenient}, &report);
+  if (e.ranges.empty()) throw std::invalid_argument(dir.string() + ": no uwb_range.csv rows");
+
+  // 1. The recomputation from the raw stamps.
+  std::vector<double> dev_mm, dev_vacuum_mm;
+  std::size_t wraps = 0, within = 0, not_ok = 0;
+  std::vector<std::string> wrapped_rows;
+  for (const mv::RangeRow& r : e.ranges) {
+    const mv::DsTwrRange x = mv::ds_twr_range(r.stamps);
+    const mv::DsTwrRange xv = mv::ds_twr_range(r.stamps, uwb::kSpeedOfLight_mps);
+    if (!x.ok) {
+      ++not_ok;
+      continue;
+    }
+    const double d = std::abs(x.range_m - r.range_m);
+    dev_mm.push_back(1e3 * d);
+    dev_vacuum_mm.push_back(1e3 * std::abs(xv.range_m - r.range_m));
+    if (d <= kRecomputeTol_m) ++within;
+    if (x.wraps > 0) {
+      wraps += static_cast<std::size_t>(x.wraps);
+      std::string w = fs::path(r.file).parent_path().filename().string();
+      w += ':';
+      w += std::to_string(r.line);
+      wrapped_rows.push_back(w);
+    }
+  }
+  std::printf("experiment %s (constellation %s): %zu DS-TWR exchanges (%zu duplicate rows "
+              "dropped), %zu anchors, %zu tags; %s\n",
+              a.experiment.c_str(), e.constellation.c_str(), e.ranges.size(), e.range_duplicates,
+              e.anchors.size(), e.tags.size(), report.summary().c_str());
+  std::printf("recomputed from tx1..rx3 (c = %.0f m/s, 32-bit wraps unwrapped): %zu rows, "
+              "|recomputed - range| max %.6f mm, p99 %.6f mm, median %.6f mm; %zu/%zu within "
+              "%.0f mm\n",
+              mv::kDevkitSpeedOfLight_mps, dev_mm.size(),
+              dev_mm.empty() ? 0.0 : *std::max_element(dev_mm.begin(), dev_mm.end()),
+              quantile(dev_mm, 0.99), median_of(dev_mm), within, e.ranges.size(),
+              1e3 * kRecomputeTol_m);
+  std::printf("wraps unwrapped: %zu in %zu rows", wraps, wrapped_rows.size());
+  for (std::size_t i = 0; i < wrapped_rows.size(); ++i)
+    std::printf("%s%s", i ? ", " : " (", wrapped_rows[i].c_str());
+  std::printf("%s; no rate ratio (Db2 = 0): %zu\n", wrapped_rows.empty() ? "" : ")", not_ok);
+  std::printf("with the vacuum c = %.0f m/s instead: max %.3f mm, median %.3f mm\n",
+              uwb::kSpeedOfLight_mps,
+              dev_vacuum_mm.empty() ? 0.0
+                                    : *std::max_element(dev_vacuum_mm.begin(), dev_vacuum_mm.end()),
+              median_of(dev_vacuum_mm));
+
+  // 2. The range error against the mocap truth (lever arms), per link type.
+  std::map<LinkClass, std::vector<double>> err;
+  std::vector<double> err_all;
+  double gt_dev_max = 0;
+  std::size_t no_truth = 0;
+  for (const mv::RangeRow& r : e.ranges) {
+    const auto pa = mv::node_position(e, r.initiator, r.t_s);
+    const auto pb = mv::node_position(e, r.responder, r.t_s);
+    if (!pa || !pb) {
+      ++no_truth;
+      continue;
+    }
+    const double truth = (*pa - *pb).norm();
+    gt_dev_max = std::max(gt_dev_max, std::abs(truth - r.gt_range_m));
+    err[link_class(e, r.initiator, r.responder)].push_back(r.range_m - truth);
+    err_all.push_back(r.range_m - truth);
+  }
+  std::printf("\nrange error = range - mocap truth at `timestamp` [m] (%zu without mocap; truth "
+              "vs the file's gt_range: max %.2g m)\n",
+              no_truth, gt_dev_max);
+  std::printf("%-24s %5s %8s %8s %8s %8s %6s\n", "link", "n", "bias", "sigma", "median", "rsigma",
+              "out%");
+  auto print_stats = [](const char* name, const std::vector<double>& v) {
+    const Stats s = stats_of(v, 0);
+    std::printf("%-24s %5zu %8.3f %8.3f %8.3f %8.3f %5.1f%%\n", name, s.n, s.bias, s.sigma,
+                s.median, s.rsigma,
+                s.n ? 100.0 * static_cast<double>(s.outliers) / static_cast<double>(s.n) : 0.0);
+  };
+  for (LinkClass c : kLinkClasses) print_stats(link_name(c), err[c]);
+  print_stats("all", err_all);
+
+  // 3. The per-epoch distance matrices and how complete they are.
+  const mv::DistanceMatrices dm = mv::build_distance_matrices(e, mo);
+  const Eigen::Index n = static_cast<Eigen::Index>(dm.nodes.size());
+  std::map<LinkClass, std::size_t> possible, ever, present_sum, epochs_with;
+  std::set<std::pair<Eigen::Index, Eigen::Index>> seen_pairs;
+  std::size_t nonempty = 0, connected = 0, tags3 = 0, full_truth = 0, max_links = 0;
+  std::vector<double> smear;
+  for (Eigen::Index i = 0; i < n; ++i)
+    for (Eigen::Index j = i + 1; j < n; ++j)
+      ++possible[link_class(e, dm.nodes[static_cast<std::size_t>(i)],
+                            dm.nodes[static_cast<std::size_t>(j)])];
+  for (const mv::EpochMatrices& ep : dm.epochs) {
+    std::map<LinkClass, std::size_t> here;
+    // Union-find over the measured links: is every node reached?
+    std::vector<Eigen::Index> root(static_cast<std::size_t>(n));
+    std::iota(root.begin(), root.end(), Eigen::Index{0});
+    auto find = [&](Eigen::Index x) {
+      while (root[static_cast<std::size_t>(x)] != x) x = root[static_cast<std::size_t>(x)];
+      return x;
+    };
+    for (Eigen::Index i = 0; i < n; ++i)
+      for (Eigen::Index j = i + 1; j < n; ++j) {
+        if (!ep.mask(i, j)) continue;
+        const LinkClass c = link_class(e, dm.nodes[static_cast<std::size_t>(i)],
+                                       dm.nodes[static_cast<std::size_t>(j)]);
+        ++here[c];
+        seen_pairs.emplace(i, j);
+        root[static_cast<std::size_t>(find(i))] = find(j);
+        if (ep.truth_valid(i) && ep.truth_valid(j))
+          smear.push_back(ep.measured_m(i, j) - ep.truth_m(i, j));
+      }
+    std::size_t components = 0;
+    for (Eigen::Index i = 0; i < n; ++i) components += find(i) == i;
+    bool every_tag3 = true;
+    for (Eigen::Index i = static_cast<Eigen::Index>(dm.n_anchors); i < n; ++i)
+      every_tag3 = every_tag3 && ep.mask.row(i).count() >= 3;
+    const std::size_t links = ep.links();
+    max_links = std::max(max_links, links);
+    nonempty += links > 0;
+    connected += components == 1;
+    tags3 += every_tag3;
+    full_truth += ep.truth_valid.all();
+    for (const auto& [c, k] : here) {
+      present_sum[c] += k;
+      ++epochs_with[c];
+    }
+  }
+  for (const auto& [i, j] : seen_pairs)
+    ++ever[link_class(e, dm.nodes[static_cast<std::size_t>(i)],
+                      dm.nodes[static_cast<std::size_t>(j)])];
+  const double ne = static_cast<double>(std::max<std::size_t>(dm.epochs.size(), 1));
+  std::printf("\ndistance matrices: %zu epochs of %.3g s (%s of each pair's ranges), %zu nodes "
+              "(%zu anchors, %zu tags); truth at each epoch's centre (tags: mocap pose + R(q) "
+              "lever arm), complete in %zu epochs\n",
+              dm.epochs.size(), mo.epoch_s, a.reduce.c_str(), dm.nodes.size(), dm.n_anchors,
+              dm.nodes.size() - dm.n_anchors, full_truth);
+  std::printf("%-24s %8s %8s %14s %14s\n", "link", "possible", "measured", "links/epoch",
+              "epochs with 1+");
+  std::size_t total_present = 0;
+  for (LinkClass c : kLinkClasses) {
+    total_present += present_sum[c];
+    std::printf("%-24s %8zu %8zu %14.3f %13.1f%%\n", link_name(c), possible[c], ever[c],
+                static_cast<double>(present_sum[c]) / ne,
+                100.0 * static_cast<double>(epochs_with[c]) / ne);
+  }
+  std::printf("links per epoch: mean %.2f of %lld pairs, max %zu; epochs with any link %.1f%%, "
+              "with every node connected %.1f%%, with every tag on 3+ links %.1f%%\n",
+              static_cast<double>(total_present) / ne, static_cast<long long>(n * (n - 1) / 2),
+              max_links, 100.0 * static_cast<double>(nonempty) / ne,
+              100.0 * static_cast<double>(connected) / ne, 100.0 * static_cast<double>(tags3) / ne);
+  const Stats sm = stats_of(smear, 0);
+  std::printf("matrix entry - truth at the epoch's centre [m]: n %zu, bias %.3f, sigma %.3f, "
+              "median %.3f, rsigma %.3f (the range error plus the motion within the epoch)\n",
+              sm.n, sm.bias, sm.sigma, sm.median, sm.rsigma);
+  if (!a.matrices.empty()) {
+    write_matrices(a.matrices, dm);
+    std::printf("wrote %zu epochs to %s\n", dm.epochs.size(), a.matrices.c_str());
+  }
+  return within == e.ranges.size() ? kExitOk : kExitFailure;
+}
+
 static Command cmd{
-    "miluv", "MILUV dataset: passive-listening range differences against motion capture",
+    "miluv",
+    "MILUV dataset: passive-listening range differences and DS-TWR ranges against mocap",
     [](CLI::App& sub, int& exit_code) {
       sub.require_subcommand(1);
       auto pa = std::make_shared<PassiveArgs>();
@@ -216,6 +504,26 @@ static Command cmd{
       p->add_option("-o,--out", pa->out, "write every measurement and its prediction (CSV)");
       p->add_flag("--lenient", pa->lenient, "skip and count malformed rows instead of stopping");
       p->callback([pa, &exit_code] { exit_code = run_passive(*pa); });
+
+      auto ra = std::make_shared<RangesArgs>();
+      CLI::App* r = sub.add_subcommand(
+          "ranges", "Recompute the DS-TWR ranges from their raw stamps, their error against "
+                    "mocap, and per-epoch distance matrices");
+      r->add_option("--data", ra->data, "MILUV folder (holds the experiments and devkit/)")
+          ->capture_default_str();
+      r->add_option("--experiment", ra->experiment, "experiment folder name under --data")
+          ->capture_default_str();
+      r->add_option("--config", ra->config,
+                    "devkit config folder (default <data>/devkit/config)")
+          ->check(CLI::ExistingDirectory);
+      r->add_option("--epoch", ra->epoch_s, "epoch length of the distance matrices [s]")
+          ->capture_default_str();
+      r->add_option("--reduce", ra->reduce, "a pair's ranges in an epoch: median or mean")
+          ->capture_default_str();
+      r->add_option("--matrices", ra->matrices,
+                    "write the per-epoch matrices (measured, mask, truth) as JSON lines");
+      r->add_flag("--lenient", ra->lenient, "skip and count malformed rows instead of stopping");
+      r->callback([ra, &exit_code] { exit_code = run_ranges(*ra); });
     }};
 
 }  // namespace

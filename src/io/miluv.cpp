@@ -1,12 +1,15 @@
-// Reader for the MILUV dataset's passive-listening stamps, motion capture and devkit
-// configuration (miluv.hpp). CSV files are read line by line with a header-resolved column
-// table; every cell the reader uses is parsed strictly (the whole cell must be a finite number
-// or integer), so a corrupt cell is reported with its file, 1-based line and column name. The
-// YAML configuration holds vectors as strings "[x, y, z]"; those are parsed here with the line
-// of the YAML node in the message.
+// Reader for the MILUV dataset's DS-TWR ranges, passive-listening stamps, motion capture and
+// devkit configuration, the DS-TWR recomputation from the raw stamps and the per-epoch distance
+// matrices (miluv.hpp). CSV files are read line by line with a header-resolved column table;
+// every cell the reader uses is parsed strictly (the whole cell must be a finite number or
+// integer), so a corrupt cell is reported with its file, 1-based line and column name.
+// uwb_range.csv has one quoted cell with a comma inside ("(11, 2)"), so its rows are split with
+// quotes respected (QuotedTable). The YAML configuration holds vectors as strings "[x, y, z]";
+// those are parsed here with the line of the YAML node in the message.
 #include "uwb/io/miluv.hpp"
 
 #include "csv_table.hpp"
+#include "uwb/core/check.hpp"
 
 #include <yaml-cpp/yaml.h>
 
@@ -39,6 +42,131 @@ class Table : public detail::CsvTable {
     if (!CsvTable::read_header()) throw InputError(name(), 0, "", "empty file").with_kind("empty");
   }
 };
+
+/// Splits a CSV line on commas outside double quotes (RFC 4180: a quoted cell may hold commas,
+/// "" is a literal quote); cells are trimmed and unquoted. False for an unterminated quote.
+bool split_quoted(const std::string& line, std::vector<std::string>& cells) {
+  cells.clear();
+  std::string cur;
+  bool quoted = false, was_quoted = false;
+  for (std::size_t i = 0; i < line.size(); ++i) {
+    const char c = line[i];
+    if (quoted) {
+      if (c != '"') cur += c;
+      else if (i + 1 < line.size() && line[i + 1] == '"') cur += line[++i];
+      else quoted = false;
+    } else if (c == '"') {
+      quoted = was_quoted = true;
+    } else if (c == ',') {
+      cells.emplace_back(was_quoted ? std::string_view(cur) : trim(cur));
+      cur.clear();
+      was_quoted = false;
+    } else {
+      cur += c;
+    }
+  }
+  cells.emplace_back(was_quoted ? std::string_view(cur) : trim(cur));
+  return !quoted;
+}
+
+/// A header-resolved CSV source like detail::CsvTable, with quoted cells (split_quoted); the same
+/// messages and lenient-mode counting.
+class QuotedTable {
+ public:
+  QuotedTable(const fs::path& path, const ReadOptions& opts, ReadReport* report)
+      : name_(path.string()), in_(path, std::ios::binary), opts_(opts), report_(report) {
+    if (!in_) throw InputError(name_, 0, "", "cannot open file").with_kind("io");
+  }
+  const std::string& name() const { return name_; }
+  std::size_t line_no() const { return line_no_; }
+
+  void read_header() {
+    if (!next_raw()) throw InputError(name_, 0, "", "empty file").with_kind("empty");
+    if (!split_quoted(line_, cells_))
+      throw InputError(name_, line_no_, "", "unterminated quote in the header");
+    for (std::size_t i = 0; i < cells_.size(); ++i) columns_[cells_[i]] = i;
+  }
+  std::size_t column(const std::string& name) const {
+    const auto it = columns_.find(name);
+    if (it == columns_.end())
+      throw InputError(name_, 1, name, "missing column").with_kind("missing-field");
+    return it->second;
+  }
+  /// Next non-empty row; false at end of file. A row with an unterminated quote is an error
+  /// (counted and skipped when lenient).
+  bool next_row() {
+    while (next_raw()) {
+      if (trim(line_).empty()) continue;
+      if (split_quoted(line_, cells_)) return true;
+      fail(InputError(name_, line_no_, "", "unterminated quote"));
+    }
+    return false;
+  }
+  std::string_view cell(std::size_t col, const std::string& name) const {
+    if (col >= cells_.size())
+      throw InputError(name_, line_no_, name,
+                       "missing cell (row has " + std::to_string(cells_.size()) + " cells)")
+          .with_kind("missing-field");
+    return cells_[col];
+  }
+  double number(std::size_t col, const std::string& name) const {
+    const std::string_view s = cell(col, name);
+    double v = 0;
+    const auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+    if (s.empty() || ec != std::errc{} || ptr != s.data() + s.size())
+      throw InputError(name_, line_no_, name, "must be a number (got '" + printable(s) + "')");
+    if (!std::isfinite(v))
+      throw InputError(name_, line_no_, name, "must be finite").with_kind("non-finite");
+    return v;
+  }
+  int id(std::size_t col, const std::string& name) const {
+    const std::string_view s = cell(col, name);
+    int v = 0;
+    const auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+    if (s.empty() || ec != std::errc{} || ptr != s.data() + s.size() || v < 0)
+      throw InputError(name_, line_no_, name,
+                       "must be a non-negative integer id (got '" + printable(s) + "')")
+          .with_kind("bad-value");
+    return v;
+  }
+  void fail(const InputError& e) const {
+    if (!opts_.lenient) throw e;
+    if (report_) report_->add_skip(e);
+  }
+  void kept() const {
+    if (report_) {
+      ++report_->records;
+      report_->record_lines.push_back(line_no_);
+    }
+  }
+
+ private:
+  bool next_raw() {
+    if (!std::getline(in_, line_)) return false;
+    ++line_no_;
+    if (report_) ++report_->lines;
+    if (!line_.empty() && line_.back() == '\r') line_.pop_back();
+    return true;
+  }
+
+  std::string name_;
+  std::ifstream in_;
+  ReadOptions opts_;
+  ReadReport* report_;
+  std::string line_;
+  std::size_t line_no_ = 0;
+  std::map<std::string, std::size_t> columns_;
+  std::vector<std::string> cells_;
+};
+
+/// Adds one file's report to a total (records counted by the caller).
+void add_report(ReadReport& total, const ReadReport& rep) {
+  total.lines += rep.lines;
+  total.skipped += rep.skipped;
+  for (const auto& [k, n] : rep.skipped_by_kind) total.skipped_by_kind[k] += n;
+  for (const auto& m : rep.first_errors)
+    if (total.first_errors.size() < ReadReport::kMaxKeptErrors) total.first_errors.push_back(m);
+}
 
 YAML::Node load_yaml(const fs::path& path) {
   if (!fs::is_regular_file(path))
@@ -92,6 +220,81 @@ int yaml_id(const YAML::Node& key, const fs::path& file) {
 }
 
 }  // namespace
+
+DsTwrRange ds_twr_range(const DsTwrStamps& s, double c_mps, double period_ns) {
+  DsTwrRange out;
+  // Each interval of one exchange is physically in [0, period): reduce it there and count the
+  // whole periods removed.
+  auto interval = [&](double later, double earlier) {
+    const double d = later - earlier;
+    const double k = std::floor(d / period_ns);
+    out.wraps += static_cast<int>(std::abs(k));
+    return d - k * period_ns;
+  };
+  const double ra1 = interval(s.rx2_ns, s.tx1_ns), ra2 = interval(s.rx3_ns, s.rx2_ns);
+  const double db1 = interval(s.tx2_ns, s.rx1_ns), db2 = interval(s.tx3_ns, s.tx2_ns);
+  if (!(db2 > 0)) {
+    out.ok = false;
+    return out;
+  }
+  out.tof_ns = 0.5 * (ra1 - ra2 / db2 * db1);  // data README: the double-reply DS-TWR
+  out.range_m = out.tof_ns * 1e-9 * c_mps;
+  return out;
+}
+
+std::vector<RangeRow> read_ranges(const fs::path& path, const std::string& robot,
+                                  const ReadOptions& opts, ReadReport* report) {
+  if (report) *report = {};
+  QuotedTable tab(path, opts, report);
+  tab.read_header();
+  struct Col {
+    const char* name;
+    double RangeRow::*field;
+  };
+  static const Col kNumbers[] = {
+      {"timestamp", &RangeRow::t_s},         {"range", &RangeRow::range_m},
+      {"gt_range", &RangeRow::gt_range_m},   {"bias", &RangeRow::bias_m},
+      {"range_raw", &RangeRow::range_raw_m}, {"std", &RangeRow::std_m},
+      {"fpp1", &RangeRow::fpp1_dbm},         {"fpp2", &RangeRow::fpp2_dbm},
+      {"skew1", &RangeRow::skew1_ppm},       {"skew2", &RangeRow::skew2_ppm},
+  };
+  struct Stamp {
+    const char* name;
+    double DsTwrStamps::*field;
+  };
+  static const Stamp kStamps[] = {
+      {"tx1", &DsTwrStamps::tx1_ns}, {"rx1", &DsTwrStamps::rx1_ns}, {"tx2", &DsTwrStamps::tx2_ns},
+      {"rx2", &DsTwrStamps::rx2_ns}, {"tx3", &DsTwrStamps::tx3_ns}, {"rx3", &DsTwrStamps::rx3_ns},
+  };
+  std::vector<std::size_t> cols, stamp_cols;
+  for (const Col& c : kNumbers) cols.push_back(tab.column(c.name));
+  for (const Stamp& c : kStamps) stamp_cols.push_back(tab.column(c.name));
+  const std::size_t c_from = tab.column("from_id"), c_to = tab.column("to_id");
+  std::vector<RangeRow> out;
+  while (tab.next_row()) {
+    try {
+      RangeRow r;
+      r.file = tab.name();
+      r.line = tab.line_no();
+      r.robot = robot;
+      r.initiator = tab.id(c_from, "from_id");
+      r.responder = tab.id(c_to, "to_id");
+      for (std::size_t k = 0; k < cols.size(); ++k)
+        r.*(kNumbers[k].field) = tab.number(cols[k], kNumbers[k].name);
+      for (std::size_t k = 0; k < stamp_cols.size(); ++k)
+        r.stamps.*(kStamps[k].field) = tab.number(stamp_cols[k], kStamps[k].name);
+      if (r.initiator == r.responder)
+        throw InputError(tab.name(), tab.line_no(), "to_id",
+                         "initiator and responder must be different nodes")
+            .with_kind("inconsistent");
+      out.push_back(std::move(r));
+      tab.kept();
+    } catch (const InputError& e) {
+      tab.fail(e);
+    }
+  }
+  return out;
+}
 
 std::vector<PassiveRow> read_passive(const fs::path& path, const ReadOptions& opts,
                                      ReadReport* report) {
@@ -256,56 +459,162 @@ Experiment read_experiment(const fs::path& dir, const std::optional<fs::path>& d
 
   std::vector<fs::path> robots;
   for (const auto& ent : fs::directory_iterator(dir))
-    if (ent.is_directory() && fs::is_regular_file(ent.path() / "uwb_passive.csv"))
+    if (ent.is_directory() && (fs::is_regular_file(ent.path() / "uwb_passive.csv") ||
+                               fs::is_regular_file(ent.path() / "uwb_range.csv")))
       robots.push_back(ent.path());
   std::sort(robots.begin(), robots.end());
   if (robots.empty())
-    throw InputError(dir.string(), 0, "", "no robot folder with a uwb_passive.csv").with_kind("io");
+    throw InputError(dir.string(), 0, "", "no robot folder with a uwb_passive.csv or uwb_range.csv")
+        .with_kind("io");
 
   ReadReport total;
   // One exchange heard by one listener is one measurement; its row is in the folder of each
   // robot of I and R. The exchange's initiator stamps identify it.
   std::set<std::tuple<int, int, int, double, double>> seen;
+  // A range row likewise (identical cells in both folders): keyed by I, R and I's stamps.
+  std::set<std::tuple<int, int, double, double>> seen_range;
   for (const fs::path& r : robots) {
+    const std::string robot = r.filename().string();
     ReadReport rep;
-    e.mocap[r.filename().string()] = read_mocap(r / "mocap.csv", opts, &rep);
-    total.lines += rep.lines;
-    total.skipped += rep.skipped;
-    for (const auto& [k, n] : rep.skipped_by_kind) total.skipped_by_kind[k] += n;
-    for (const auto& m : rep.first_errors)
-      if (total.first_errors.size() < ReadReport::kMaxKeptErrors) total.first_errors.push_back(m);
-    rep = {};
-    for (PassiveRow& row : read_passive(r / "uwb_passive.csv", opts, &rep)) {
-      if (!seen.emplace(row.listener, row.initiator, row.responder, row.tx1_ns, row.rx2_ns).second) {
-        ++e.passive_duplicates;
-        continue;
+    e.mocap[robot] = read_mocap(r / "mocap.csv", opts, &rep);
+    add_report(total, rep);
+    if (fs::is_regular_file(r / "uwb_passive.csv")) {
+      rep = {};
+      for (PassiveRow& row : read_passive(r / "uwb_passive.csv", opts, &rep)) {
+        if (!seen.emplace(row.listener, row.initiator, row.responder, row.tx1_ns, row.rx2_ns)
+                 .second) {
+          ++e.passive_duplicates;
+          continue;
+        }
+        e.passive.push_back(std::move(row));
+        ++total.records;
       }
-      e.passive.push_back(std::move(row));
-      ++total.records;
+      add_report(total, rep);
     }
-    total.lines += rep.lines;
-    total.skipped += rep.skipped;
-    for (const auto& [k, n] : rep.skipped_by_kind) total.skipped_by_kind[k] += n;
-    for (const auto& m : rep.first_errors)
-      if (total.first_errors.size() < ReadReport::kMaxKeptErrors) total.first_errors.push_back(m);
+    if (fs::is_regular_file(r / "uwb_range.csv")) {
+      rep = {};
+      for (RangeRow& row : read_ranges(r / "uwb_range.csv", robot, opts, &rep)) {
+        if (!seen_range.emplace(row.initiator, row.responder, row.stamps.tx1_ns, row.stamps.rx2_ns)
+                 .second) {
+          ++e.range_duplicates;
+          continue;
+        }
+        e.ranges.push_back(std::move(row));
+        ++total.records;
+      }
+      add_report(total, rep);
+    }
   }
   std::stable_sort(e.passive.begin(), e.passive.end(),
                    [](const PassiveRow& a, const PassiveRow& b) {
                      return a.t_exchange_s < b.t_exchange_s;
                    });
+  std::stable_sort(e.ranges.begin(), e.ranges.end(),
+                   [](const RangeRow& a, const RangeRow& b) { return a.t_s < b.t_s; });
   if (report) *report = std::move(total);
   return e;
 }
 
-std::optional<Vec3> node_position(const Experiment& e, int id, double t_s) {
+std::optional<Vec3> node_position(const Experiment& e, int id, double t_s, double max_gap_s) {
   if (const auto a = e.anchors.find(id); a != e.anchors.end()) return a->second;
   const auto tag = e.tags.find(id);
   if (tag == e.tags.end()) return std::nullopt;
   const auto m = e.mocap.find(tag->second.robot);
   if (m == e.mocap.end()) return std::nullopt;
-  const auto pose = pose_at(m->second, t_s);
+  const auto pose = pose_at(m->second, t_s, max_gap_s);
   if (!pose) return std::nullopt;
   return Vec3(pose->p_world + pose->world_q_body * tag->second.body_p_tag);
+}
+
+std::string MatrixOptions::validate() const {
+  if (!(epoch_s > 0) || !std::isfinite(epoch_s)) return "epoch_s: must be finite and > 0";
+  if (!(max_mocap_gap_s > 0) || !std::isfinite(max_mocap_gap_s))
+    return "max_mocap_gap_s: must be finite and > 0";
+  if (t0_s && !std::isfinite(*t0_s)) return "t0_s: must be finite";
+  return {};
+}
+
+int DistanceMatrices::index_of(int id) const {
+  const auto it = std::find(nodes.begin(), nodes.end(), id);
+  return it == nodes.end() ? -1 : static_cast<int>(it - nodes.begin());
+}
+
+DistanceMatrices build_distance_matrices(const Experiment& e, const MatrixOptions& o) {
+  UWB_CHECK(o.validate().empty(), "build_distance_matrices: invalid MatrixOptions");
+  DistanceMatrices m;
+  m.options = o;
+  for (const auto& [id, p] : e.anchors) m.nodes.push_back(id);
+  m.n_anchors = m.nodes.size();
+  for (const auto& [id, arm] : e.tags)
+    if (!e.anchors.count(id)) m.nodes.push_back(id);
+  const Eigen::Index n = static_cast<Eigen::Index>(m.nodes.size());
+  if (e.ranges.empty()) return m;
+
+  const double t0 = o.t0_s ? *o.t0_s : e.ranges.front().t_s;  // ranges are sorted by time
+  const double t_last = e.ranges.back().t_s;
+  if (t_last < t0) {
+    m.ranges_before_t0 = e.ranges.size();
+    return m;
+  }
+  const std::size_t n_epochs = static_cast<std::size_t>(std::floor((t_last - t0) / o.epoch_s)) + 1;
+  // Ranges of each epoch and pair (i < j).
+  std::vector<std::map<std::pair<int, int>, std::vector<double>>> bins(n_epochs);
+  for (const RangeRow& r : e.ranges) {
+    const int a = m.index_of(r.initiator), b = m.index_of(r.responder);
+    if (a < 0 || b < 0) {
+      ++m.unknown_node_ranges;
+      continue;
+    }
+    if (r.t_s < t0) {
+      ++m.ranges_before_t0;
+      continue;
+    }
+    const std::size_t k =
+        std::min(n_epochs - 1, static_cast<std::size_t>(std::floor((r.t_s - t0) / o.epoch_s)));
+    bins[k][{std::min(a, b), std::max(a, b)}].push_back(r.range_m);
+  }
+
+  m.epochs.resize(n_epochs);
+  for (std::size_t k = 0; k < n_epochs; ++k) {
+    EpochMatrices& ep = m.epochs[k];
+    ep.t_begin_s = t0 + static_cast<double>(k) * o.epoch_s;
+    ep.t_end_s = ep.t_begin_s + o.epoch_s;
+    ep.t_mid_s = ep.t_begin_s + 0.5 * o.epoch_s;
+    ep.measured_m = Eigen::MatrixXd::Zero(n, n);
+    ep.n_ranges = Eigen::MatrixXi::Zero(n, n);
+    ep.mask.setConstant(n, n, false);
+    for (auto& [ij, v] : bins[k]) {
+      double d = 0;
+      if (o.reduce == MatrixOptions::Reduce::kMean) {
+        for (double x : v) d += x;
+        d /= static_cast<double>(v.size());
+      } else {
+        std::sort(v.begin(), v.end());
+        const std::size_t h = v.size() / 2;
+        d = v.size() % 2 ? v[h] : 0.5 * (v[h - 1] + v[h]);
+      }
+      const auto [i, j] = ij;
+      ep.measured_m(i, j) = ep.measured_m(j, i) = d;
+      ep.n_ranges(i, j) = ep.n_ranges(j, i) = static_cast<int>(v.size());
+      ep.mask(i, j) = ep.mask(j, i) = true;
+    }
+    ep.truth_p_world = Eigen::Matrix3Xd::Zero(3, n);
+    ep.truth_valid.setConstant(n, false);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const auto p = node_position(e, m.nodes[static_cast<std::size_t>(i)], ep.t_mid_s,
+                                   o.max_mocap_gap_s);
+      if (!p) continue;
+      ep.truth_p_world.col(i) = *p;
+      ep.truth_valid(i) = true;
+    }
+    ep.truth_m = Eigen::MatrixXd::Zero(n, n);
+    for (Eigen::Index i = 0; i < n; ++i)
+      for (Eigen::Index j = i + 1; j < n; ++j)
+        if (ep.truth_valid(i) && ep.truth_valid(j))
+          ep.truth_m(i, j) = ep.truth_m(j, i) =
+              (ep.truth_p_world.col(i) - ep.truth_p_world.col(j)).norm();
+  }
+  return m;
 }
 
 }  // namespace uwb::io::miluv

@@ -1,7 +1,10 @@
 #!/usr/bin/env bash
-# uwbkit miluv passive on the real MILUV experiment: skips (exit 0) when ../shared/data/miluv is
-# absent; otherwise the table prints every group with finite bias and sigma, the per-measurement
-# CSV is written, and a bad --skew gives exit 2.
+# uwbkit miluv passive and ranges on the real MILUV experiment: skips (exit 0) when
+# ../shared/data/miluv is absent. passive: the table prints every group with finite bias and
+# sigma, the per-measurement CSV is written, a bad --skew gives exit 2. ranges: every range
+# recomputed within 5 mm with the README's three wraps, per-link errors printed, consistent
+# per-epoch matrices written as JSON lines, exit 2 with one line on a bad --epoch, --reduce or
+# --experiment.
 set -euo pipefail
 uwbkit=$1; src=$2; work=$3
 rm -rf "$work"; mkdir -p "$work"
@@ -38,4 +41,65 @@ else
   [ $? -eq 2 ] || fail "--skew bogus: expected exit 2"
 fi
 grep -q -- "--skew" "$work/err.txt" || fail "--skew error does not name the option"
+
+# --- miluv ranges ---
+data=$src/../shared/data/miluv
+"$uwbkit" miluv ranges --help > "$work/ranges_help.txt"
+for o in --data --experiment --epoch --reduce --matrices; do
+  grep -q -- "$o" "$work/ranges_help.txt" || fail "ranges --help does not list $o"
+done
+"$uwbkit" miluv ranges --data "$data" --experiment cirObstacles_3_random_0 --epoch 0.5 \
+  --matrices "$work/matrices.jsonl" > "$work/ranges.txt"
+cat "$work/ranges.txt"
+grep -q "317 DS-TWR exchanges (123 duplicate rows dropped)" "$work/ranges.txt" \
+  || fail "ranges: expected 317 exchanges, 123 duplicates"
+grep -q "317/317 within 5 mm" "$work/ranges.txt" || fail "ranges: recomputation not within 5 mm"
+grep -q "wraps unwrapped: 3 in 3 rows (ifo003:9, ifo003:15, ifo003:135)" "$work/ranges.txt" \
+  || fail "ranges: expected the README's three ifo003 wraps"
+python3 - "$work/ranges.txt" "$work/matrices.jsonl" <<'PY'
+import json, math, re, sys
+txt = open(sys.argv[1]).read()
+m = re.search(r"max ([0-9.]+) mm, p99 ([0-9.]+) mm", txt)
+assert m and float(m.group(1)) < 5.0 and float(m.group(2)) <= float(m.group(1)), m
+for g in ("tag-anchor LOS", "tag-anchor NLOS", "tag-tag, two robots", "all"):
+    row = [l for l in txt.splitlines() if l.startswith(g)][0].split()
+    # the numbers are the last 6 fields: n bias sigma median rsigma out%
+    n, bias, sigma = int(row[-6]), float(row[-5]), float(row[-4])
+    assert n > 50 and abs(bias) < 0.5 and 0 < sigma < 1.0, row
+lines = [json.loads(l) for l in open(sys.argv[2])]
+assert len(lines) == 156, len(lines)
+ranges = 0
+for ep in lines:
+    assert ep["type"] == "distance_matrix" and ep["t_begin"] < ep["t"] < ep["t_end"], ep["t"]
+    nodes = ep["nodes"]
+    assert nodes == [0, 1, 2, 3, 4, 5, 10, 11, 20, 21, 30, 31], nodes
+    n = len(nodes)
+    meas, mask, cnt, truth = ep["measured_m"], ep["mask"], ep["n_ranges"], ep["truth_m"]
+    for i in range(n):
+        for j in range(n):
+            assert mask[i][j] == mask[j][i] and cnt[i][j] == cnt[j][i]
+            assert (mask[i][j] == 1) == (cnt[i][j] > 0)
+            if i != j:
+                assert (meas[i][j] is None) == (mask[i][j] == 0), (i, j)
+            if meas[i][j] is not None:
+                assert meas[i][j] == meas[j][i] and math.isfinite(meas[i][j])
+            p, q = ep["truth_p_world"][i], ep["truth_p_world"][j]
+            if p is not None and q is not None:
+                assert abs(truth[i][j] - math.dist(p, q)) < 1e-9
+    ranges += sum(cnt[i][j] for i in range(n) for j in range(i + 1, n))
+assert ranges == 317, ranges
+PY
+expect_bad() {  # expect_bad <option the message must name> <args...>
+  local opt=$1; shift
+  if "$uwbkit" miluv ranges --data "$data" "$@" > /dev/null 2> "$work/err.txt"; then
+    fail "miluv ranges $* accepted"
+  else
+    [ $? -eq 2 ] || fail "miluv ranges $*: expected exit 2"
+  fi
+  [ "$(wc -l < "$work/err.txt")" -eq 1 ] || fail "miluv ranges $*: expected one line on stderr"
+  grep -q -- "$opt" "$work/err.txt" || fail "miluv ranges $*: error does not name $opt"
+}
+expect_bad --epoch --epoch 0
+expect_bad --reduce --reduce mode
+expect_bad --experiment --experiment no_such_experiment
 echo "miluv_cli: ok"

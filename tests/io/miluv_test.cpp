@@ -1,13 +1,19 @@
 // MILUV reader (miluv.hpp) on the real cirObstacles_3_random_0 files; skips with a message when
-// ../shared/data/miluv is absent. The malformed-row tests use files they write themselves.
+// ../shared/data/miluv is absent. The malformed-row tests and the synthetic DS-TWR exchanges use
+// files and stamps they make themselves.
 #include "uwb/io/miluv.hpp"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <set>
 #include <string>
+#include <tuple>
+#include <vector>
 
 namespace fs = std::filesystem;
 using namespace uwb;
@@ -118,6 +124,299 @@ TEST(MiluvReader, MissingColumnAndBadYamlVector) {
   }
   EXPECT_THROW(read_anchors(y, "7"), uwb::io::InputError);
   fs::remove(y);
+}
+
+// --- DS-TWR ranges (uwb_range.csv) and the per-epoch distance matrices ---
+
+/// The acceptance of issue 6: the recomputed range within 5 mm of the file's `range`.
+constexpr double kRecomputeTol_m = 5e-3;
+
+TEST(MiluvRanges, ReadsEveryRobotAndDropsTheSecondCopyOfAnExchange) {
+  SKIP_WITHOUT_DATA();
+  std::size_t rows = 0;
+  for (const char* r : {"ifo001", "ifo002", "ifo003"}) {
+    uwb::io::ReadReport rep;
+    const auto v = read_ranges(kExp / r / "uwb_range.csv", r, {}, &rep);
+    EXPECT_EQ(rep.skipped, 0u) << r;
+    EXPECT_EQ(rep.records, v.size()) << r;
+    rows += v.size();
+  }
+  EXPECT_EQ(rows, 440u);
+  const Experiment e = read_experiment(kExp);
+  EXPECT_EQ(e.ranges.size(), 317u);
+  EXPECT_EQ(e.range_duplicates, 123u);
+  EXPECT_EQ(e.ranges.size() + e.range_duplicates, rows);
+  // First row of ifo001, as in the file (the quoted "(11, 2)" cell must not shift the columns
+  // after it: std and timestamp are the last two).
+  const auto first = read_ranges(kExp / "ifo001" / "uwb_range.csv", "ifo001");
+  EXPECT_EQ(first[0].line, 2u);
+  EXPECT_EQ(first[0].initiator, 11);
+  EXPECT_EQ(first[0].responder, 2);
+  EXPECT_NEAR(first[0].range_m, 4.70151979958137, 1e-12);
+  EXPECT_NEAR(first[0].gt_range_m, 4.757016391751552, 1e-12);
+  EXPECT_NEAR(first[0].std_m, 0.1931097675351352, 1e-12);
+  EXPECT_NEAR(first[0].t_s, 0.7092134952545166, 1e-12);
+  EXPECT_NEAR(first[0].stamps.rx3_ns, 58166397.082762174, 1e-6);
+  std::set<std::tuple<int, int, double, double>> keys;
+  for (const RangeRow& r : e.ranges) {
+    EXPECT_TRUE(keys.emplace(r.initiator, r.responder, r.stamps.tx1_ns, r.stamps.rx2_ns).second);
+    EXPECT_NEAR(r.bias_m, r.range_m - r.gt_range_m, 1e-9) << r.file << ":" << r.line;
+  }
+  EXPECT_TRUE(std::is_sorted(e.ranges.begin(), e.ranges.end(),
+                             [](const RangeRow& a, const RangeRow& b) { return a.t_s < b.t_s; }));
+}
+
+TEST(MiluvRanges, RecomputedFromTheRawStampsWithin5mmOnEveryRow) {
+  SKIP_WITHOUT_DATA();
+  const Experiment e = read_experiment(kExp);
+  ASSERT_EQ(e.ranges.size(), 317u);
+  std::vector<std::string> wrapped;
+  double worst = 0;
+  for (const RangeRow& r : e.ranges) {
+    const DsTwrRange x = ds_twr_range(r.stamps);
+    ASSERT_TRUE(x.ok) << r.file << ":" << r.line;
+    EXPECT_NEAR(x.range_m, r.range_m, kRecomputeTol_m) << r.file << ":" << r.line;
+    worst = std::max(worst, std::abs(x.range_m - r.range_m));
+    if (x.wraps) {
+      EXPECT_EQ(x.wraps, 1) << r.file << ":" << r.line;
+      std::string w = r.robot;
+      w += ':';
+      w += std::to_string(r.line);
+      wrapped.push_back(w);
+    }
+  }
+  // The data README: three ifo003 rows hold a wrapped stamp (tx3 one period short each).
+  std::sort(wrapped.begin(), wrapped.end());
+  EXPECT_EQ(wrapped, (std::vector<std::string>{"ifo003:135", "ifo003:15", "ifo003:9"}));
+  // `range` is the formula with the devkit's c in air, to floating point; with the vacuum c it
+  // is 0.03 % short (still within 5 mm here).
+  EXPECT_LT(worst, 1e-5);
+  std::printf("max |recomputed - range| = %.3g mm over %zu rows\n", 1e3 * worst, e.ranges.size());
+}
+
+/// Stamps of a DS-TWR exchange between I and R at distance d, with clock rates (1 + e_I),
+/// (1 + e_R) and offsets, unwrapped (the ns of a long-running clock).
+DsTwrStamps synthetic_exchange(double d_m, double e_i, double e_r, double t_i0_ns,
+                               double t_r0_ns) {
+  const double tof_ns = d_m / kDevkitSpeedOfLight_mps * 1e9;
+  const double reply1_ns = 300e3, reply2_ns = 1.5e6;  // R's reply delays, true time
+  const double t1 = 0, t2 = t1 + tof_ns, t3 = t2 + reply1_ns, t4 = t3 + tof_ns,
+               t5 = t3 + reply2_ns, t6 = t5 + tof_ns;  // true times of the six events
+  auto on_i = [&](double t) { return t_i0_ns + (1 + e_i) * t; };
+  auto on_r = [&](double t) { return t_r0_ns + (1 + e_r) * t; };
+  return DsTwrStamps{on_i(t1), on_r(t2), on_r(t3), on_i(t4), on_r(t5), on_i(t6)};
+}
+
+TEST(MiluvRanges, SyntheticExchangeRecoveredAcrossWraps) {
+  const double d = 3.21, e_i = 12e-6, e_r = -7e-6;
+  // Clean exchange: tof on I's clock is (1 + e_I) d / c exactly (the formula removes the skew).
+  const DsTwrStamps s = synthetic_exchange(d, e_i, e_r, 5.0e9, 1.0e8);
+  const DsTwrRange clean = ds_twr_range(s);
+  ASSERT_TRUE(clean.ok);
+  EXPECT_EQ(clean.wraps, 0);
+  EXPECT_NEAR(clean.range_m, (1 + e_i) * d, 1e-6);
+  // tx3 written one period short (the ifo003 case), rx2 with a spurious extra wrap, rx1 two
+  // periods ahead: four whole periods removed, the same range.
+  DsTwrStamps w = s;
+  w.tx3_ns -= kOnAirPeriod_ns;
+  w.rx2_ns += kOnAirPeriod_ns;
+  w.rx1_ns += 2 * kOnAirPeriod_ns;
+  const DsTwrRange x = ds_twr_range(w);
+  ASSERT_TRUE(x.ok);
+  // Db2 (tx3), Ra1 and Ra2 (rx2: +1 and -1), Db1 (rx1: -2).
+  EXPECT_EQ(x.wraps, 1 + 1 + 1 + 2);
+  EXPECT_NEAR(x.range_m, clean.range_m, 1e-6);
+  // Not unwrapped, the formula is off by kilometres.
+  const DsTwrRange no_unwrap = ds_twr_range(w, kDevkitSpeedOfLight_mps, 1e30);
+  EXPECT_GT(std::abs(no_unwrap.range_m - d), 1e3);
+  // An exchange that straddles the counter's wrap in raw 32-bit form (stamps reduced modulo the
+  // period, as a DW1000 would put them on air).
+  DsTwrStamps raw = synthetic_exchange(d, e_i, e_r, kOnAirPeriod_ns - 0.5e6, 0.2e6);
+  for (double DsTwrStamps::*f : {&DsTwrStamps::tx1_ns, &DsTwrStamps::rx1_ns, &DsTwrStamps::tx2_ns,
+                                 &DsTwrStamps::rx2_ns, &DsTwrStamps::tx3_ns, &DsTwrStamps::rx3_ns})
+    raw.*f = std::fmod(raw.*f, kOnAirPeriod_ns);
+  const DsTwrRange y = ds_twr_range(raw);
+  EXPECT_GE(y.wraps, 1);
+  EXPECT_NEAR(y.range_m, (1 + e_i) * d, 1e-6);
+  // Db2 of zero: no rate ratio, reported, not a NaN.
+  DsTwrStamps z = s;
+  z.tx3_ns = z.tx2_ns;
+  const DsTwrRange bad = ds_twr_range(z);
+  EXPECT_FALSE(bad.ok);
+  EXPECT_EQ(bad.range_m, 0.0);
+}
+
+const char* kRangeHeader =
+    "range,from_id,to_id,tx1,rx1,tx2,rx2,tx3,rx3,fpp1,fpp2,skew1,skew2,gt_range,bias,pair,"
+    "range_raw,std,timestamp\n";
+
+TEST(MiluvRanges, MalformedRowsNameFileLineAndColumn) {
+  const std::string good =
+      "4.70,11,2,100,200,300,400,500,600,-86,-86,-6,5,4.75,-0.05,\"(11, 2)\",4.8,0.19,0.71\n";
+  const fs::path p = write_file(
+      "uwbkit_miluv_range_bad.csv",
+      std::string(kRangeHeader) + good +
+          "4.70,11,2,100,200,3x0,400,500,600,-86,-86,-6,5,4.75,-0.05,\"(11, 2)\",4.8,0.19,0.8\n"
+          "4.70,11,11,100,200,300,400,500,600,-86,-86,-6,5,4.75,-0.05,\"(11, 11)\",4.8,0.19,0.9\n"
+          "4.70,11,2,100,200,300,400,500,600,-86,-86,-6,5,4.75,-0.05,\"(11, 2),4.8,0.19,1.0\n"
+          "4.70,11,2,100,200,300,400,500,600,-86,-86,-6,5,4.75,-0.05,\"(11, 2)\",4.8,0.19\n"
+          "4.70,-1,2,100,200,300,400,500,600,-86,-86,-6,5,4.75,-0.05,\"(11, 2)\",4.8,0.19,1.2\n");
+  try {
+    read_ranges(p);
+    FAIL() << "expected an InputError";
+  } catch (const uwb::io::InputError& e) {
+    EXPECT_EQ(e.file(), p.string());
+    EXPECT_EQ(e.line(), 3u);
+    EXPECT_EQ(e.field(), "tx2");
+    EXPECT_NE(std::string(e.what()).find("must be a number"), std::string::npos) << e.what();
+  }
+  uwb::io::ReadReport rep;
+  const auto rows = read_ranges(p, "ifo001", uwb::io::ReadOptions{.lenient = true}, &rep);
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_EQ(rows[0].robot, "ifo001");
+  EXPECT_NEAR(rows[0].t_s, 0.71, 1e-12);  // after the quoted cell: not shifted
+  EXPECT_NEAR(rows[0].std_m, 0.19, 1e-12);
+  EXPECT_EQ(rep.skipped, 5u);
+  EXPECT_EQ(rep.skipped_by_kind["inconsistent"], 1u);   // from_id == to_id (line 4)
+  EXPECT_EQ(rep.skipped_by_kind["malformed"], 2u);      // tx2 (line 3), the open quote (line 5)
+  EXPECT_EQ(rep.skipped_by_kind["missing-field"], 1u);  // no timestamp cell (line 6)
+  EXPECT_EQ(rep.skipped_by_kind["bad-value"], 1u);      // negative id (line 7)
+  ASSERT_GE(rep.first_errors.size(), 5u);
+  EXPECT_NE(rep.first_errors[2].find(":5:"), std::string::npos) << rep.first_errors[2];
+  EXPECT_NE(rep.first_errors[2].find("unterminated quote"), std::string::npos);
+  EXPECT_NE(rep.first_errors[3].find("timestamp"), std::string::npos) << rep.first_errors[3];
+  fs::remove(p);
+  const fs::path q = write_file("uwbkit_miluv_range_nocol.csv", "range,from_id,to_id\n1,2,3\n");
+  try {
+    read_ranges(q);
+    FAIL() << "expected an InputError";
+  } catch (const uwb::io::InputError& e) {
+    EXPECT_EQ(e.line(), 1u);
+    EXPECT_EQ(e.kind(), "missing-field");
+  }
+  fs::remove(q);
+}
+
+TEST(MiluvMatrices, OptionsValidateNamesTheField) {
+  MatrixOptions o;
+  EXPECT_EQ(o.validate(), "");
+  o.epoch_s = 0;
+  EXPECT_EQ(o.validate().rfind("epoch_s:", 0), 0u);
+  o = {};
+  o.t0_s = NAN;
+  EXPECT_EQ(o.validate().rfind("t0_s:", 0), 0u);
+}
+
+TEST(MiluvMatrices, SymmetricConsistentAndTruthReproducesGtRange) {
+  SKIP_WITHOUT_DATA();
+  const Experiment e = read_experiment(kExp);
+  MatrixOptions o;
+  o.epoch_s = 0.5;
+  const DistanceMatrices m = build_distance_matrices(e, o);
+  EXPECT_EQ(m.nodes, (std::vector<int>{0, 1, 2, 3, 4, 5, 10, 11, 20, 21, 30, 31}));
+  EXPECT_EQ(m.n_anchors, 6u);
+  EXPECT_EQ(m.unknown_node_ranges, 0u);
+  EXPECT_EQ(m.ranges_before_t0, 0u);
+  ASSERT_EQ(m.epochs.size(), 156u);  // 0.709 s to 78.63 s
+  const Eigen::Index n = 12;
+  // Brute force: each range in the epoch its time falls in.
+  std::vector<std::map<std::pair<int, int>, std::vector<double>>> want(m.epochs.size());
+  for (const RangeRow& r : e.ranges) {
+    const auto k = static_cast<std::size_t>((r.t_s - m.epochs[0].t_begin_s) / o.epoch_s);
+    const int a = m.index_of(r.initiator), b = m.index_of(r.responder);
+    want[std::min(k, m.epochs.size() - 1)][{std::min(a, b), std::max(a, b)}].push_back(r.range_m);
+  }
+  std::size_t ranges = 0;
+  for (std::size_t k = 0; k < m.epochs.size(); ++k) {
+    const EpochMatrices& ep = m.epochs[k];
+    ASSERT_EQ(ep.measured_m.rows(), n);
+    EXPECT_NEAR(ep.t_mid_s, 0.5 * (ep.t_begin_s + ep.t_end_s), 1e-12);
+    EXPECT_TRUE(ep.measured_m.isApprox(ep.measured_m.transpose(), 0)) << "epoch " << k;
+    EXPECT_TRUE(ep.truth_m.isApprox(ep.truth_m.transpose(), 0)) << "epoch " << k;
+    EXPECT_EQ(ep.n_ranges, ep.n_ranges.transpose()) << "epoch " << k;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      EXPECT_FALSE(ep.mask(i, i));
+      for (Eigen::Index j = 0; j < n; ++j) {
+        EXPECT_EQ(ep.mask(i, j), ep.n_ranges(i, j) > 0);
+        if (!ep.mask(i, j)) {
+          EXPECT_EQ(ep.measured_m(i, j), 0.0);
+        }
+        if (ep.truth_valid(i) && ep.truth_valid(j)) {
+          EXPECT_NEAR(ep.truth_m(i, j),
+                      (ep.truth_p_world.col(i) - ep.truth_p_world.col(j)).norm(), 1e-12);
+        }
+        if (i < 6 && j < 6) {
+          EXPECT_FALSE(ep.mask(i, j));  // anchors do not range with each other
+          EXPECT_NEAR(ep.truth_m(i, j), (e.anchors.at(static_cast<int>(i)) -
+                                         e.anchors.at(static_cast<int>(j))).norm(), 1e-12);
+        }
+      }
+    }
+    for (auto& [ij, v] : want[k]) {
+      std::sort(v.begin(), v.end());
+      const std::size_t h = v.size() / 2;
+      const double med = v.size() % 2 ? v[h] : 0.5 * (v[h - 1] + v[h]);
+      EXPECT_EQ(ep.n_ranges(ij.first, ij.second), static_cast<int>(v.size()));
+      EXPECT_NEAR(ep.measured_m(ij.first, ij.second), med, 1e-12);
+      ranges += v.size();
+    }
+    EXPECT_EQ(static_cast<std::size_t>(ep.n_ranges.sum()) / 2,
+              [&] {
+                std::size_t c = 0;
+                for (const auto& [ij, v] : want[k]) c += v.size();
+                return c;
+              }());
+  }
+  EXPECT_EQ(ranges, e.ranges.size());
+  // The truth machinery against the file's own mocap range: one epoch, longer than the run and
+  // centred on a range's time (t0 = t - epoch/2), holds the pair's truth at that time.
+  int checked = 0;
+  double worst = 0;
+  for (const RangeRow& r : e.ranges) {
+    MatrixOptions c;
+    c.epoch_s = 200;
+    c.t0_s = r.t_s - 0.5 * c.epoch_s;
+    const DistanceMatrices one = build_distance_matrices(e, c);
+    ASSERT_EQ(one.epochs.size(), 1u);
+    const EpochMatrices& ep = one.epochs[0];
+    EXPECT_NEAR(ep.t_mid_s, r.t_s, 1e-9);
+    const int a = one.index_of(r.initiator), b = one.index_of(r.responder);
+    ASSERT_TRUE(ep.mask(a, b));
+    ASSERT_TRUE(ep.truth_valid(a) && ep.truth_valid(b)) << r.file << ":" << r.line;
+    EXPECT_NEAR(ep.truth_m(a, b), r.gt_range_m, 1e-3) << r.file << ":" << r.line;
+    worst = std::max(worst, std::abs(ep.truth_m(a, b) - r.gt_range_m));
+    ++checked;
+  }
+  EXPECT_EQ(checked, 317);
+  std::printf("max |truth - gt_range| = %.3g m over %d ranges\n", worst, checked);
+}
+
+TEST(MiluvMatrices, MeanReduceAndEmptyEpochs) {
+  SKIP_WITHOUT_DATA();
+  const Experiment e = read_experiment(kExp);
+  MatrixOptions o;
+  o.epoch_s = 20;
+  o.reduce = MatrixOptions::Reduce::kMean;
+  const DistanceMatrices m = build_distance_matrices(e, o);
+  ASSERT_EQ(m.epochs.size(), 4u);
+  // A pair's entry is the mean of its ranges in the window.
+  const EpochMatrices& ep = m.epochs[0];
+  const int a = m.index_of(10), b = m.index_of(20);
+  double sum = 0;
+  int cnt = 0;
+  for (const RangeRow& r : e.ranges)
+    if (r.t_s < ep.t_end_s && std::set<int>{r.initiator, r.responder} == std::set<int>{10, 20}) {
+      sum += r.range_m;
+      ++cnt;
+    }
+  ASSERT_GT(cnt, 0);
+  EXPECT_EQ(ep.n_ranges(a, b), cnt);
+  EXPECT_NEAR(ep.measured_m(a, b), sum / cnt, 1e-12);
+  // t0 after the last range: no epochs, every range counted as before it.
+  o.t0_s = 1e4;
+  const DistanceMatrices none = build_distance_matrices(e, o);
+  EXPECT_TRUE(none.epochs.empty());
+  EXPECT_EQ(none.ranges_before_t0, e.ranges.size());
 }
 
 }  // namespace

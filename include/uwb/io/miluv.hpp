@@ -1,7 +1,8 @@
 /// @file miluv.hpp
 /// Reader for the MILUV multi-robot UWB dataset (Shalaby et al. 2024, Univ. Toronto DECAR;
-/// `../shared/data/miluv`, see its README and docs/validation.md): the passive-listening
-/// stamps, the motion-capture poses and the devkit's anchor and tag-lever-arm configuration.
+/// `../shared/data/miluv`, see its README and docs/validation.md): the DS-TWR ranges with their
+/// raw stamps, the passive-listening stamps, the motion-capture poses and the devkit's anchor and
+/// tag-lever-arm configuration; and per-epoch distance matrices of the ranges with their truth.
 ///
 /// Layout: `<experiment>/ifo00{1,2,3}/` (one folder per robot) and `devkit/config/` beside the
 /// experiments. What the columns hold (checked against the data, docs/validation.md):
@@ -19,6 +20,17 @@
 ///   of `timeshift.yaml`; predict at `timestamp_n`. A row is written into the
 ///   folder of every robot that carries I or R, so an exchange between two robots appears
 ///   twice: read_experiment keeps one.
+/// - `uwb_range.csv`, one row per DS-TWR exchange between initiator `from_id` I (always a tag)
+///   and responder `to_id` R (a tag of another robot or an anchor 0-5): `tx1 rx1 tx2 rx2 tx3 rx3`
+///   (ns, antenna-delay calibrated; tx1, rx2, rx3 on I's clock, rx1, tx2, tx3 on R's), `range`
+///   (m) = the DS-TWR time of flight from those stamps times 299702547 m/s (to 3e-9 m: the
+///   calibration is in the stamps, not in the range), `gt_range` (the mocap range, lever arms
+///   included), `bias` = range - gt_range, `std`, `fpp1 fpp2`, `skew1 skew2` (copied into
+///   uwb_passive.csv as `skew1_n skew2_n`), the `*_raw` (uncalibrated) versions, the robots'
+///   mocap poses as "[x y z]" strings, `pair` as a quoted "(I, R)" (the one quoted cell, with a
+///   comma inside), and `timestamp` (s, the exchange's record time: the mocap there reproduces
+///   `gt_range`). An exchange between two robots is in both robots' folders, with identical
+///   cells: read_experiment keeps one (123 of the 440 rows of cirObstacles_3_random_0).
 /// - `mocap.csv`: `timestamp` (s), `pose.position.x,y,z` (m, world), `pose.orientation.x,y,z,w`
 ///   (the body-to-world rotation: a tag is at p + R(q) arm, which reproduces `gt_range` of
 ///   uwb_range.csv to 1e-7 m).
@@ -37,10 +49,67 @@
 #include <string>
 #include <vector>
 
+#include "uwb/core/constants.hpp"
 #include "uwb/core/types.hpp"
 #include "uwb/io/error.hpp"
 
 namespace uwb::io::miluv {
+
+/// Speed of light the devkit turns a time of flight into `range` with (its calibration package
+/// pyuwbcalib): 299702547 m/s, the in-air value c / 1.0003. Checked: `range` = tof * this to
+/// 3e-9 m on every row of cirObstacles_3_random_0; with the vacuum value (kSpeedOfLight_mps) the
+/// recomputed range is 0.03 % longer (0.3 to 2.3 mm there).
+inline constexpr double kDevkitSpeedOfLight_mps = 299'702'547.0;
+
+/// Period of the 32-bit on-air DW1000 stamps, in ns: 2^32 ticks of 15.65 ps = 67.2 ms.
+inline constexpr double kOnAirPeriod_ns = static_cast<double>(kDwOnAirModulus) * kDwTick_s * 1e9;
+
+/// The six stamps of one three-message DS-TWR exchange (ns): msg 1 I -> R (tx1 on I's clock,
+/// rx1 on R's), msgs 2 and 3 R -> I (tx2, tx3 on R's clock, rx2, rx3 on I's).
+struct DsTwrStamps {
+  double tx1_ns = 0, rx1_ns = 0, tx2_ns = 0, rx2_ns = 0, tx3_ns = 0, rx3_ns = 0;
+};
+
+/// The recomputed exchange.
+struct DsTwrRange {
+  double tof_ns = 0;   ///< time of flight on I's clock
+  double range_m = 0;  ///< tof * c
+  /// Whole on-air periods removed from the four intervals Ra1 = rx2 - tx1, Ra2 = rx3 - rx2,
+  /// Db1 = tx2 - rx1, Db2 = tx3 - tx2 (sum of |k| over them; 0 for a clean row).
+  int wraps = 0;
+  bool ok = true;      ///< false when Db2 is 0 after unwrapping (no rate ratio): range_m is 0
+};
+
+/// DS-TWR time of flight from the raw stamps with the data README's formula
+/// `tof = (Ra1 - Ra2 / Db2 * Db1) / 2` (the double-responder-reply scheme: Ra2 / Db2 is I's
+/// clock rate over R's), each interval first reduced modulo `period_ns` into [0, period_ns), which
+/// removes any whole number of 32-bit wraps between two stamps of the exchange (every interval of
+/// an exchange is ~0.3-1.5 ms, far below one period).
+DsTwrRange ds_twr_range(const DsTwrStamps& s, double c_mps = kDevkitSpeedOfLight_mps,
+                        double period_ns = kOnAirPeriod_ns);
+
+/// One row of uwb_range.csv (see the header comment).
+struct RangeRow {
+  std::size_t line = 0;  ///< 1-based line in `file`
+  std::string file;
+  std::string robot;     ///< the robot folder it was read from (e.g. "ifo001")
+  double t_s = 0;        ///< `timestamp`: the exchange's record time [s]
+  int initiator = 0;     ///< `from_id` (I)
+  int responder = 0;     ///< `to_id` (R)
+  DsTwrStamps stamps;    ///< `tx1 rx1 tx2 rx2 tx3 rx3` [ns]
+  double range_m = 0;    ///< `range`: calibrated DS-TWR range
+  double gt_range_m = 0; ///< `gt_range`: mocap truth between the two antennas
+  double bias_m = 0;     ///< `bias` = range - gt_range
+  double range_raw_m = 0;///< `range_raw`: from the uncalibrated stamps
+  double std_m = 0;      ///< `std`: the devkit's standard deviation of the range
+  double fpp1_dbm = 0, fpp2_dbm = 0;  ///< first-path power
+  double skew1_ppm = 0, skew2_ppm = 0;
+};
+
+/// Reads one uwb_range.csv (`robot` names the folder in the rows). Ids must be non-negative
+/// integers and differ, every used cell finite; quoted cells ("(11, 2)") may hold commas.
+std::vector<RangeRow> read_ranges(const std::filesystem::path& path, const std::string& robot = {},
+                                  const ReadOptions& opts = {}, ReadReport* report = nullptr);
 
 /// One row of uwb_passive.csv (ns stamps as in the file: see the header comment).
 struct PassiveRow {
@@ -110,17 +179,71 @@ struct Experiment {
   /// Every robot's file, one row per (listener, exchange), sorted by t_exchange_s.
   std::vector<PassiveRow> passive;
   std::size_t passive_duplicates = 0;  ///< rows dropped as already read from another robot
+  /// Every robot's uwb_range.csv, one row per exchange (the copy in a second robot's folder
+  /// dropped, keyed by I, R, tx1, rx2), sorted by t_s.
+  std::vector<RangeRow> ranges;
+  std::size_t range_duplicates = 0;
 };
 
 /// Reads `dir` (e.g. .../miluv/cirObstacles_3_random_0): the robots are the sub-folders that
-/// hold a uwb_passive.csv; the configuration comes from `devkit_config` (default:
-/// `dir/../devkit/config`). Throws InputError (line 0) for a missing file.
+/// hold a uwb_passive.csv or a uwb_range.csv (each read when present; mocap.csv is required);
+/// the configuration comes from `devkit_config` (default: `dir/../devkit/config`). Throws
+/// InputError (line 0) for a missing file. The report sums every file read.
 Experiment read_experiment(const std::filesystem::path& dir,
                            const std::optional<std::filesystem::path>& devkit_config = {},
                            const ReadOptions& opts = {}, ReadReport* report = nullptr);
 
 /// World position of tag `id` at `t_s` (robot pose + R(q) lever arm), or of anchor `id`;
-/// empty when the id is unknown or the mocap has no pose then.
-std::optional<Vec3> node_position(const Experiment& e, int id, double t_s);
+/// empty when the id is unknown or the mocap has no pose then (pose_at with `max_gap_s`).
+std::optional<Vec3> node_position(const Experiment& e, int id, double t_s,
+                                  double max_gap_s = 0.1);
+
+/// How build_distance_matrices cuts the run and reduces a window's ranges.
+struct MatrixOptions {
+  /// Epoch length [s]: epoch k covers [t0 + k epoch_s, t0 + (k + 1) epoch_s); the epochs run
+  /// to the last range, empty ones included.
+  double epoch_s = 0.5;
+  /// Start of epoch 0 [s, the files' time base]; empty: the first range's time. Ranges before
+  /// it are left out (DistanceMatrices::ranges_before_t0).
+  std::optional<double> t0_s;
+  /// Median of a pair's ranges in the window (default: robust to one NLOS or wrong-frame range;
+  /// for one or two ranges it is the mean) or the mean.
+  enum class Reduce { kMedian, kMean } reduce = Reduce::kMedian;
+  /// Largest mocap gap a truth position is interpolated across [s] (as pose_at).
+  double max_mocap_gap_s = 0.1;
+  /// Empty when valid, else "field: rule".
+  std::string validate() const;
+};
+
+/// The distance matrices of one epoch; node i is DistanceMatrices::nodes[i].
+struct EpochMatrices {
+  double t_begin_s = 0, t_end_s = 0;
+  double t_mid_s = 0;                   ///< the epoch's centre: where the truth is taken
+  Eigen::MatrixXd measured_m;           ///< reduced range per pair, symmetric; 0 where !mask
+  Eigen::MatrixXi n_ranges;             ///< ranges of the pair in the window (either direction)
+  Eigen::Matrix<bool, Eigen::Dynamic, Eigen::Dynamic> mask;  ///< n_ranges > 0; diagonal false
+  Eigen::Matrix3Xd truth_p_world;       ///< node positions at t_mid_s (tag: p + R(q) arm)
+  Eigen::Matrix<bool, Eigen::Dynamic, 1> truth_valid;  ///< false: no mocap pose at t_mid_s
+  Eigen::MatrixXd truth_m;              ///< |p_i - p_j| where both valid, else 0
+  std::size_t links() const { return static_cast<std::size_t>(mask.count()) / 2; }
+};
+
+/// Per-epoch distance matrices of an experiment.
+struct DistanceMatrices {
+  /// Node ids in matrix order: the anchors (ascending), then the tags (ascending).
+  std::vector<int> nodes;
+  std::size_t n_anchors = 0;  ///< nodes[0 .. n_anchors) are anchors
+  MatrixOptions options;
+  std::vector<EpochMatrices> epochs;
+  /// Ranges left out because an end is neither an anchor nor a tag of the configuration.
+  std::size_t unknown_node_ranges = 0;
+  std::size_t ranges_before_t0 = 0;  ///< ranges left out as earlier than MatrixOptions::t0_s
+  /// Index of `id` in nodes, or -1.
+  int index_of(int id) const;
+};
+
+/// Cuts e.ranges into epochs and reduces each pair's ranges (the file's calibrated `range`).
+/// Precondition: o.validate() is empty (UWB_CHECK).
+DistanceMatrices build_distance_matrices(const Experiment& e, const MatrixOptions& o = {});
 
 }  // namespace uwb::io::miluv
