@@ -32,3 +32,8 @@ uwb_target_defaults(uwb_dtdoa_rate)
 add_executable(uwb_ekf_range_rate ekf_range_rate.cpp)
 target_link_libraries(uwb_ekf_range_rate PRIVATE uwb::filter uwb_bench_malloc_count)
 uwb_target_defaults(uwb_ekf_range_rate)
+
+# Classical MDS and SMACOF rates (bench/compare_sklearn_mds.py runs them beside sklearn).
+add_executable(uwb_mds_rate mds_rate.cpp)
+target_link_libraries(uwb_mds_rate PRIVATE uwb::relative)
+uwb_target_defaults(uwb_mds_rate)
