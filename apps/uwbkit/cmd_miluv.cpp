@@ -10,6 +10,12 @@
 // checks it against the file's `range` (5 mm), reports the range error against the mocap truth
 // per link type, and cuts the run into epochs of per-pair distance matrices (measured, mask,
 // truth positions at the epoch's centre), which `--matrices` writes as JSON lines.
+//
+// `uwbkit miluv relative`: the robots' and anchors' map from those matrices alone (issue 6,
+// docs/validation.md "MILUV relative map"): per epoch, SMACOF (uwb/relative/smacof.hpp) on the
+// measured links plus the rigid lever-arm distances between the two tags of each robot (and,
+// with --anchor-links, the surveyed anchor-anchor distances); the map is aligned to the motion
+// capture (rotation, translation and reflection, Procrustes) only to score it.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -27,6 +33,8 @@
 
 #include "command.hpp"
 #include "uwb/io/miluv.hpp"
+#include "uwb/relative/procrustes.hpp"
+#include "uwb/relative/smacof.hpp"
 #include "uwb/sync/passive_tdoa.hpp"
 
 namespace uwbkit {
@@ -487,6 +495,175 @@ int run_ranges(const RangesArgs& a) {
   return within == e.ranges.size() ? kExitOk : kExitFailure;
 }
 
+struct RelativeArgs {
+  std::string data = "../shared/data/miluv";
+  std::string experiment = "cirObstacles_3_random_0";
+  std::string config;
+  std::string out;
+  double epoch_s = 10;
+  int dim = 3;
+  bool anchor_links = false;
+  bool lever_links = true;
+  bool lenient = false;
+};
+
+// One epoch's map, scored.
+struct EpochScore {
+  double t_mid_s = 0;
+  int links_measured = 0, links_added = 0, nodes = 0;
+  uwb::SolveStatus status = uwb::SolveStatus::kInvalidInput;
+  double stress = 0;
+  int iterations = 0;
+  double rmse_m = 0, rmse_tags_m = 0;  // after the best rigid motion (reflection allowed)
+  bool scored = false;
+};
+
+template <int D>
+EpochScore map_epoch(const mv::Experiment& e, const mv::DistanceMatrices& dm,
+                     const mv::EpochMatrices& ep, const RelativeArgs& a) {
+  EpochScore sc;
+  sc.t_mid_s = ep.t_mid_s;
+  const int n = static_cast<int>(dm.nodes.size());
+  Eigen::MatrixXd range = ep.measured_m, w = Eigen::MatrixXd::Zero(n, n);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      if (ep.mask(i, j)) w(i, j) = 1;
+  sc.links_measured = static_cast<int>(ep.links());
+  auto add = [&](int i, int j, double d) {
+    if (w(i, j) > 0) return;
+    range(i, j) = range(j, i) = d;
+    w(i, j) = w(j, i) = 1;
+    ++sc.links_added;
+  };
+  for (int i = 0; i < n; ++i)
+    for (int j = i + 1; j < n; ++j) {
+      const int a_id = dm.nodes[static_cast<std::size_t>(i)];
+      const int b_id = dm.nodes[static_cast<std::size_t>(j)];
+      const bool ai = static_cast<std::size_t>(i) < dm.n_anchors;
+      const bool bj = static_cast<std::size_t>(j) < dm.n_anchors;
+      if (a.anchor_links && ai && bj)
+        add(i, j, (e.anchors.at(a_id) - e.anchors.at(b_id)).norm());
+      if (a.lever_links && !ai && !bj) {
+        const auto& ta = e.tags.at(a_id);
+        const auto& tb = e.tags.at(b_id);
+        if (ta.robot == tb.robot) add(i, j, (ta.body_p_tag - tb.body_p_tag).norm());
+      }
+    }
+  // Only nodes with a link take part (the others have no information in this epoch).
+  std::vector<int> keep;
+  for (int i = 0; i < n; ++i)
+    if (w.row(i).sum() > 0) keep.push_back(i);
+  const int k = static_cast<int>(keep.size());
+  sc.nodes = k;
+  Eigen::MatrixXd r2(k, k), w2(k, k);
+  for (int i = 0; i < k; ++i)
+    for (int j = 0; j < k; ++j) {
+      r2(i, j) = range(keep[static_cast<std::size_t>(i)], keep[static_cast<std::size_t>(j)]);
+      w2(i, j) = w(keep[static_cast<std::size_t>(i)], keep[static_cast<std::size_t>(j)]);
+    }
+  if (k < D + 1) {
+    sc.status = uwb::SolveStatus::kTooFewMeasurements;
+    return sc;
+  }
+  uwb::relative::SmacofOptions so;
+  so.max_iterations = 3000;
+  const uwb::relative::Embedding<D> emb = uwb::relative::smacof<D>(r2, w2, so);
+  sc.status = emb.status;
+  sc.stress = emb.stress;
+  sc.iterations = emb.iterations;
+  if (!uwb::usable(emb.status)) return sc;
+  // Score against the mocap: the best rigid motion (with reflection) of the map onto the truth.
+  uwb::relative::Points<D> truth(D, k);
+  uwb::VecX wt = uwb::VecX::Zero(k);
+  for (int i = 0; i < k; ++i) {
+    const int node = keep[static_cast<std::size_t>(i)];
+    truth.col(i) = ep.truth_p_world.col(node).template head<D>();
+    wt(i) = ep.truth_valid(node) ? 1.0 : 0.0;
+  }
+  uwb::relative::ProcrustesOptions po;
+  po.allow_reflection = true;
+  const auto al = uwb::relative::align_procrustes<D>(emb.points, truth, wt, po);
+  if (!uwb::usable(al.status)) return sc;
+  const uwb::relative::Points<D> mapped = al.dst_T_src.apply(emb.points);
+  double e2 = 0, e2t = 0;
+  int nv = 0, nt = 0;
+  for (int i = 0; i < k; ++i) {
+    if (wt(i) == 0) continue;
+    const double d2 = (mapped.col(i) - truth.col(i)).squaredNorm();
+    e2 += d2;
+    ++nv;
+    if (static_cast<std::size_t>(keep[static_cast<std::size_t>(i)]) >= dm.n_anchors) {
+      e2t += d2;
+      ++nt;
+    }
+  }
+  sc.rmse_m = std::sqrt(e2 / std::max(nv, 1));
+  sc.rmse_tags_m = nt ? std::sqrt(e2t / nt) : 0;
+  sc.scored = true;
+  return sc;
+}
+
+int run_relative(const RelativeArgs& a) {
+  if (a.dim != 2 && a.dim != 3) throw std::invalid_argument("--dim: must be 2 or 3");
+  if (!(a.epoch_s > 0)) throw std::invalid_argument("--epoch: must be > 0");
+  const fs::path dir = fs::path(a.data) / a.experiment;
+  if (!fs::is_directory(dir))
+    throw uwb::io::InputError(dir.string(), 0, "", "no such experiment folder");
+  std::optional<fs::path> cfg;
+  if (!a.config.empty()) cfg = a.config;
+  else cfg = fs::path(a.data) / "devkit" / "config";
+  uwb::io::ReadReport report;
+  const mv::Experiment e = mv::read_experiment(dir, cfg, {.lenient = a.lenient}, &report);
+  mv::MatrixOptions mo;
+  mo.epoch_s = a.epoch_s;
+  const mv::DistanceMatrices dm = mv::build_distance_matrices(e, mo);
+  std::vector<EpochScore> scores;
+  for (const auto& ep : dm.epochs)
+    scores.push_back(a.dim == 3 ? map_epoch<3>(e, dm, ep, a) : map_epoch<2>(e, dm, ep, a));
+
+  std::map<std::string, int> by_status;
+  std::vector<double> rm, rt;
+  for (const auto& s : scores) {
+    ++by_status[std::string(uwb::to_string(s.status))];
+    if (s.scored) {
+      rm.push_back(s.rmse_m);
+      rt.push_back(s.rmse_tags_m);
+    }
+  }
+  auto med = [](std::vector<double> v) {
+    if (v.empty()) return 0.0;
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+  };
+  auto mean = [](const std::vector<double>& v) {
+    return v.empty() ? 0.0 : std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
+  };
+  std::printf("miluv relative %s: %zu ranges, %zu nodes (%zu anchors), %zu epochs of %.3g s, "
+              "%d-D SMACOF; added links: %s%s\n",
+              a.experiment.c_str(), e.ranges.size(), dm.nodes.size(), dm.n_anchors,
+              dm.epochs.size(), a.epoch_s, a.dim, a.lever_links ? "same-robot lever arms" : "none",
+              a.anchor_links ? ", anchor-anchor (surveyed)" : "");
+  std::printf("  epochs by status:");
+  for (const auto& [k, v] : by_status) std::printf(" %s %d", k.c_str(), v);
+  std::printf("\n  relative-position error after the best rigid motion (map aligned to mocap "
+              "for scoring only), over %zu scored epochs: all nodes RMSE mean %.3f m, median "
+              "%.3f m; tags only mean %.3f m, median %.3f m\n",
+              rm.size(), mean(rm), med(rm), mean(rt), med(rt));
+  if (!a.out.empty()) {
+    std::ofstream f(a.out);
+    f << "t_mid_s,nodes,links_measured,links_added,status,stress_m2,iterations,rmse_m,"
+         "rmse_tags_m\n";
+    for (const auto& s : scores)
+      f << s.t_mid_s << ',' << s.nodes << ',' << s.links_measured << ',' << s.links_added << ','
+        << uwb::to_string(s.status) << ',' << s.stress << ',' << s.iterations << ','
+        << (s.scored ? std::to_string(s.rmse_m) : std::string()) << ','
+        << (s.scored ? std::to_string(s.rmse_tags_m) : std::string()) << '\n';
+    if (!f) throw uwb::io::InputError(a.out, 0, "", "cannot write").with_kind("io");
+    std::printf("  wrote %s\n", a.out.c_str());
+  }
+  return rm.empty() ? kExitFailure : kExitOk;
+}
+
 static Command cmd{
     "miluv",
     "MILUV dataset: passive-listening range differences and DS-TWR ranges against mocap",
@@ -524,6 +701,27 @@ static Command cmd{
                     "write the per-epoch matrices (measured, mask, truth) as JSON lines");
       r->add_flag("--lenient", ra->lenient, "skip and count malformed rows instead of stopping");
       r->callback([ra, &exit_code] { exit_code = run_ranges(*ra); });
+
+      auto la = std::make_shared<RelativeArgs>();
+      CLI::App* l = sub.add_subcommand(
+          "relative", "Map the robots and anchors from the ranges alone (SMACOF per epoch), "
+                      "scored against mocap after alignment");
+      l->add_option("--data", la->data, "MILUV folder (holds the experiments and devkit/)")
+          ->capture_default_str();
+      l->add_option("--experiment", la->experiment, "experiment folder name under --data")
+          ->capture_default_str();
+      l->add_option("--config", la->config, "devkit config folder (default <data>/devkit/config)")
+          ->check(CLI::ExistingDirectory);
+      l->add_option("--epoch", la->epoch_s, "epoch length [s] (each link is ranged ~every 12 s)")
+          ->capture_default_str();
+      l->add_option("--dim", la->dim, "2 or 3")->capture_default_str();
+      l->add_flag("--anchor-links", la->anchor_links,
+                  "add the surveyed anchor-anchor distances (default: ranges only)");
+      l->add_flag("!--no-lever-links", la->lever_links,
+                  "do not add the rigid distance between a robot's two tags");
+      l->add_option("-o,--out", la->out, "per-epoch scores (CSV)");
+      l->add_flag("--lenient", la->lenient, "skip and count malformed rows instead of stopping");
+      l->callback([la, &exit_code] { exit_code = run_relative(*la); });
     }};
 
 }  // namespace

@@ -102,4 +102,25 @@ expect_bad() {  # expect_bad <option the message must name> <args...>
 expect_bad --epoch --epoch 0
 expect_bad --reduce --reduce mode
 expect_bad --experiment --experiment no_such_experiment
+# relative: SMACOF per epoch from the ranges, scored against mocap after alignment; with the
+# surveyed anchor-anchor distances every 10 s epoch maps in 2-D, within 1 m RMSE on average;
+# ranges only, 3-D, the 10 s graphs are not rigid and are reported, not returned as maps.
+"$uwbkit" miluv relative --data "$src/../shared/data/miluv" --epoch 10 --dim 2 --anchor-links \
+  -o "$work/relative.csv" > "$work/relative.txt" || { cat "$work/relative.txt"; fail "relative"; }
+cat "$work/relative.txt"
+grep -q "epochs by status: ok 8$" "$work/relative.txt" || fail "relative: not every epoch mapped"
+python3 - "$work/relative.csv" <<'PY'
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+r = [float(x["rmse_m"]) for x in rows if x["rmse_m"]]
+assert len(r) == 8 and sum(r) / len(r) < 1.0, r
+print(f"relative 2-D + anchor links: mean RMSE {sum(r) / len(r):.3f} m over {len(r)} epochs")
+PY
+"$uwbkit" miluv relative --data "$src/../shared/data/miluv" --epoch 10 > "$work/rel3.txt" || true
+grep -q "epochs by status: too-few-measurements 8$" "$work/rel3.txt" \
+  || { cat "$work/rel3.txt"; fail "relative 3-D ranges only: non-rigid epochs not reported"; }
+set +e
+"$uwbkit" miluv relative --data "$src/../shared/data/miluv" --dim 4 > /dev/null 2> "$work/err"; rc=$?
+set -e
+[ $rc -eq 2 ] && [ "$(wc -l < "$work/err")" -eq 1 ] || fail "relative --dim 4: exit $rc"
 echo "miluv_cli: ok"
