@@ -1,6 +1,6 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
-foreach(mod core model solve filter relative sync follow sim io)
+foreach(mod core model solve filter relative sync follow swarm sim io)
   file(GLOB _src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${mod}/*_test.cpp)
   if(_src)
     uwb_test(NAME uwb_${mod}_tests SOURCES ${_src} DEPS uwb::${mod} uwb::solve LABELS ${mod})
