@@ -77,6 +77,22 @@ void Progress::finish() {
   if (shown_ && isatty(STDERR_FILENO)) std::fprintf(stderr, "\r\033[K");
 }
 
+std::ofstream open_output(const std::filesystem::path& p) {
+  std::ofstream f(p);
+  if (!f) throw std::runtime_error(p.string() + ": cannot open for writing");
+  return f;
+}
+
+void close_output(std::ofstream& f, const std::filesystem::path& p) {
+  f.close();
+  if (!f) throw std::runtime_error(p.string() + ": write failed");
+}
+
+int default_threads() {
+  const unsigned n = std::thread::hardware_concurrency();
+  return n == 0 ? 1 : static_cast<int>(std::min(n, 64u));
+}
+
 std::string read_text(const std::string& path) {
   std::ifstream f(path, std::ios::binary);
   if (!f) throw uwb::io::InputError(path, 0, "", "cannot read").with_kind("io");

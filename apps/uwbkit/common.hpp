@@ -2,12 +2,18 @@
 // a .jsonl or .csv sink, solver-name parsing, and a progress line on stderr for long runs.
 #pragma once
 
+#include <algorithm>
+#include <atomic>
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "uwb/core/records.hpp"
@@ -39,6 +45,42 @@ class RecordSink {
 /// only when stderr is a terminal or the run is longer than two seconds.
 /// The whole file as text; throws InputError (kind io) naming it when it cannot be read.
 std::string read_text(const std::string& path);
+
+/// A file to write a study's or command's output to; throws std::runtime_error naming it when it
+/// cannot be opened (open_output) or when a write failed (close_output).
+std::ofstream open_output(const std::filesystem::path& p);
+void close_output(std::ofstream& f, const std::filesystem::path& p);
+
+/// The machine's cores (for --threads defaults), 1 when unknown, at most 64.
+int default_threads();
+
+/// Runs fn(first, count) -> std::vector<T> over [0, n) in chunks of `chunk` on `threads` threads
+/// (the calling one included) and stores each chunk's results at [first, first + count): with
+/// per-item seeds the result is the same for any thread count. `progress(done)` is called from
+/// the calling thread only, with the items finished so far.
+template <class T, class Fn>
+std::vector<T> parallel_chunks(std::int64_t n, int threads, std::int64_t chunk, Fn fn,
+                               const std::function<void(std::int64_t)>& progress = {}) {
+  std::vector<T> out(static_cast<std::size_t>(std::max<std::int64_t>(n, 0)));
+  std::atomic<std::int64_t> next{0}, done{0};
+  const auto work = [&](bool report) {
+    for (;;) {
+      const std::int64_t first = next.fetch_add(chunk);
+      if (first >= n) return;
+      const std::int64_t count = std::min(chunk, n - first);
+      auto part = fn(first, count);
+      std::move(part.begin(), part.end(), out.begin() + first);
+      done += count;
+      if (report && progress) progress(done.load());
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int i = 1; i < threads; ++i) pool.emplace_back(work, false);
+  work(true);
+  for (auto& t : pool) t.join();
+  if (progress) progress(n);
+  return out;
+}
 
 /// Runs gnuplot on the script file `script`; throws std::runtime_error starting with `what`
 /// (the figure's path or the option that asked for it) when gnuplot is missing or fails.

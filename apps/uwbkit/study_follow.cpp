@@ -49,11 +49,6 @@ struct FollowArgs {
   double max_distance_m = 4.0;
 };
 
-int default_threads() {
-  const unsigned n = std::thread::hardware_concurrency();
-  return n == 0 ? 1 : static_cast<int>(std::min(n, 64u));
-}
-
 const char* method_name(LeaderMethod m) { return m == LeaderMethod::kLinear ? "LLS" : "NLLS"; }
 
 // The study's base scenario from the common options.
@@ -80,26 +75,14 @@ class Runner {
 
   std::vector<FixErrorTrial> run(const FixErrorScenario& s, std::int64_t n) {
     if (const std::string e = s.validate(); !e.empty()) throw std::invalid_argument(e);
-    constexpr std::int64_t kChunk = 256;
-    std::vector<FixErrorTrial> out(static_cast<std::size_t>(n));
-    std::atomic<std::int64_t> next{0}, done{0};
-    const auto work = [&](bool report) {
-      for (;;) {
-        const std::int64_t first = next.fetch_add(kChunk);
-        if (first >= n) return;
-        const std::int64_t count = std::min(kChunk, n - first);
-        const auto t = follow::run_fix_error_trials(s, a_.seed, first, count);
-        std::copy(t.begin(), t.end(), out.begin() + first);
-        done += count;
-        // Only the calling thread touches the progress line.
-        if (report && !a_.quiet)
-          progress_.update(fixes_done_ + static_cast<std::size_t>(done.load() * s.n_rep));
-      }
-    };
-    std::vector<std::thread> pool;
-    for (int i = 1; i < a_.threads; ++i) pool.emplace_back(work, false);
-    work(true);
-    for (auto& t : pool) t.join();
+    std::vector<FixErrorTrial> out = parallel_chunks<FixErrorTrial>(
+        n, a_.threads, 256,
+        [&](std::int64_t first, std::int64_t count) {
+          return follow::run_fix_error_trials(s, a_.seed, first, count);
+        },
+        [&](std::int64_t done) {
+          if (!a_.quiet) progress_.update(fixes_done_ + static_cast<std::size_t>(done * s.n_rep));
+        });
     fixes_done_ += static_cast<std::size_t>(n * s.n_rep);
     if (!a_.quiet) progress_.update(fixes_done_);
     return out;
@@ -181,17 +164,6 @@ std::string g6(double x) {
   char buf[40];
   std::snprintf(buf, sizeof buf, "%g", x);
   return buf;
-}
-
-std::ofstream open_csv(const std::filesystem::path& p) {
-  std::ofstream f(p);
-  if (!f) throw std::runtime_error(p.string() + ": cannot open for writing");
-  return f;
-}
-
-void close_csv(std::ofstream& f, const std::filesystem::path& p) {
-  f.close();
-  if (!f) throw std::runtime_error(p.string() + ": write failed");
 }
 
 // Writes the gnuplot script `body` (after terminal/output lines) and runs it; removes it.
@@ -322,12 +294,12 @@ int run_baseline(const FollowArgs& a) {
   const std::filesystem::path dir(a.out);
   std::filesystem::create_directories(dir);
   const auto csv = dir / "follow_baseline.csv";
-  std::ofstream f = open_csv(csv);
+  std::ofstream f = open_output(csv);
   f << "b_m,method," << stats_csv_header() << "\n";
   for (const Row& r : rows)
     for (int m = 0; m < 2; ++m)
       f << g17(r.b) << ',' << (m == 0 ? "LLS" : "NLLS") << ',' << stats_csv(r.s[m]) << '\n';
-  close_csv(f, csv);
+  close_output(f, csv);
   std::string body = "f = '";
   body.append(csv.string())
       .append("'\nset title 'uwbkit study follow-baseline (thesis Fig. 3.6): m_i = 5, leader ")
@@ -394,15 +366,15 @@ int run_bias(const FollowArgs& a) {
   const std::filesystem::path dir(a.out);
   std::filesystem::create_directories(dir);
   const auto csv = dir / "follow_bias.csv";
-  std::ofstream f = open_csv(csv);
+  std::ofstream f = open_output(csv);
   f << "bias_m,method," << stats_csv_header() << "\n";
   for (std::size_t k = 0; k < kN; ++k)
     for (int m = 0; m < 2; ++m)
       f << g17(kBiases_m[k]) << ',' << (m == 0 ? "LLS" : "NLLS") << ',' << stats_csv(s[k][m])
         << '\n';
-  close_csv(f, csv);
+  close_output(f, csv);
   const auto hcsv = dir / "follow_bias_hist.csv";
-  std::ofstream hf = open_csv(hcsv);
+  std::ofstream hf = open_output(hcsv);
   hf << "bias_m,method,bin_lo_m,bin_hi_m,count,density_per_m\n";
   for (std::size_t k = 0; k < kN; ++k)
     for (int m = 0; m < 2; ++m) {
@@ -418,7 +390,7 @@ int run_bias(const FollowArgs& a) {
       hf << g17(kBiases_m[k]) << ',' << (m == 0 ? "LLS" : "NLLS") << ',' << g17(hi)
          << ",inf," << h.over << ",0\n";
     }
-  close_csv(hf, hcsv);
+  close_output(hf, hcsv);
   std::string body = "f = '";
   body.append(hcsv.string())
       .append("'\ng = '")
@@ -604,7 +576,7 @@ int run_repeats(const FollowArgs& a) {
   const std::filesystem::path dir(a.out);
   std::filesystem::create_directories(dir);
   const auto csv = dir / "follow_repeats.csv";
-  std::ofstream f = open_csv(csv);
+  std::ofstream f = open_output(csv);
   f << "case,n_rep,method," << stats_csv_header() << "\n";
   for (int r = 0; r < 2; ++r)
     for (int m = 0; m < 2; ++m)
@@ -616,9 +588,9 @@ int run_repeats(const FollowArgs& a) {
     f << '"' << kVariants[i].name << "\"," << sc.n_rep << ',' << method_name(sc.fix.method) << ','
       << stats_csv(vs[i]) << '\n';
   }
-  close_csv(f, csv);
+  close_output(f, csv);
   const auto hcsv = dir / "follow_repeats_hist.csv";
-  std::ofstream hf = open_csv(hcsv);
+  std::ofstream hf = open_output(hcsv);
   hf << "n_rep,method,axis,bin_lo_m,bin_hi_m,count,density_per_m\n";
   for (int r = 0; r < 2; ++r)
     for (int m = 0; m < 2; ++m)
@@ -633,7 +605,7 @@ int run_repeats(const FollowArgs& a) {
              << g17(static_cast<double>(c) / (static_cast<double>(v.size()) * w)) << '\n';
         }
       }
-  close_csv(hf, hcsv);
+  close_output(hf, hcsv);
   std::string body = "f = '";
   body.append(hcsv.string())
       .append("'\nset multiplot layout 2,1 title 'uwbkit study follow-repeats (thesis Fig. 3.8): "

@@ -139,7 +139,7 @@ int run_tracking(TrackingArgs a) {
   if (a.runs < 1) throw std::invalid_argument("--runs: must be >= 1");
   if (!(a.duration_s > 5)) throw std::invalid_argument("--duration: must be > 5 s (scored from 5 s)");
   if (a.threads < 0) throw std::invalid_argument("--threads: must be >= 0");
-  if (a.threads == 0) a.threads = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  if (a.threads == 0) a.threads = default_threads();
   const uwb::sim::Scenario base = uwb::io::read_scenario(a.scenario);
   std::printf("follow-tracking: seeds %llu..%llu, %d runs x %.0f s per leader, %d threads, scored "
               "from 5 s; Table 3.1 radios and calibration, R by Monte Carlo (4000 trials), "

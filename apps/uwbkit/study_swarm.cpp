@@ -41,35 +41,15 @@ struct SwarmArgs {
   int epochs = 60;
 };
 
-int default_threads() {
-  const unsigned n = std::thread::hardware_concurrency();
-  return n == 0 ? 1 : static_cast<int>(std::min(n, 64u));
-}
-
 // Runs fn(first, count) -> vector<T> over chunks on the thread pool; results in trial order.
 template <class T, class Fn>
 std::vector<T> run_parallel(std::int64_t n, int threads, Progress* progress, std::size_t& done_all,
                             Fn fn) {
-  constexpr std::int64_t kChunk = 64;
-  std::vector<T> out(static_cast<std::size_t>(n));
-  std::atomic<std::int64_t> next{0}, done{0};
-  const auto work = [&](bool report) {
-    for (;;) {
-      const std::int64_t first = next.fetch_add(kChunk);
-      if (first >= n) return;
-      const std::int64_t count = std::min(kChunk, n - first);
-      auto t = fn(first, count);
-      std::move(t.begin(), t.end(), out.begin() + first);
-      done += count;
-      if (report && progress) progress->update(done_all + static_cast<std::size_t>(done.load()));
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int i = 1; i < threads; ++i) pool.emplace_back(work, false);
-  work(true);
-  for (auto& t : pool) t.join();
+  const std::size_t before = done_all;
+  std::vector<T> out = parallel_chunks<T>(n, threads, 64, fn, [&](std::int64_t done) {
+    if (progress) progress->update(before + static_cast<std::size_t>(done));
+  });
   done_all += static_cast<std::size_t>(n);
-  if (progress) progress->update(done_all);
   return out;
 }
 

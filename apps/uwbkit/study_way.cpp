@@ -80,11 +80,6 @@ struct WayArgs {
   std::string out = "way-montecarlo";
 };
 
-int default_threads() {
-  const unsigned n = std::thread::hardware_concurrency();
-  return n == 0 ? 1 : static_cast<int>(std::min(n, 64u));
-}
-
 // One configuration: nodes 1..4 static, node 0 at epochs k, k+1, k+2.
 struct Layout {
   Vec2 p_static[kStatic];
@@ -243,24 +238,18 @@ Stats summarize(const std::vector<Trial>& v) {
 
 std::vector<Trial> run_sigma(const WayArgs& a, int k, Progress& progress, std::size_t& done) {
   const std::int64_t n = a.trials;
-  constexpr std::int64_t kChunk = 32;
-  std::vector<Trial> out(static_cast<std::size_t>(n));
-  std::atomic<std::int64_t> next{0}, finished{0};
-  const auto work = [&](bool report) {
-    for (;;) {
-      const std::int64_t first = next.fetch_add(kChunk);
-      if (first >= n) return;
-      const std::int64_t last = std::min(n, first + kChunk);
-      for (std::int64_t i = first; i < last; ++i)
-        out[static_cast<std::size_t>(i)] = run_trial(a.seed, k, i);
-      finished += last - first;
-      if (report && !a.quiet) progress.update(done + static_cast<std::size_t>(finished.load()));
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int i = 1; i < a.threads; ++i) pool.emplace_back(work, false);
-  work(true);
-  for (auto& t : pool) t.join();
+  const std::size_t before = done;
+  std::vector<Trial> out = parallel_chunks<Trial>(
+      n, a.threads, 32,
+      [&](std::int64_t first, std::int64_t count) {
+        std::vector<Trial> part;
+        part.reserve(static_cast<std::size_t>(count));
+        for (std::int64_t i = first; i < first + count; ++i) part.push_back(run_trial(a.seed, k, i));
+        return part;
+      },
+      [&](std::int64_t d) {
+        if (!a.quiet) progress.update(before + static_cast<std::size_t>(d));
+      });
   done += static_cast<std::size_t>(n);
   return out;
 }
@@ -275,17 +264,6 @@ std::string cell(double ours_mm, double thesis_mm, bool zero_column) {
   else
     std::snprintf(buf, sizeof buf, "%7.1f (%4.0f)", ours_mm, thesis_mm);
   return buf;
-}
-
-std::ofstream open_csv(const std::filesystem::path& p) {
-  std::ofstream f(p);
-  if (!f) throw std::runtime_error(p.string() + ": cannot open for writing");
-  return f;
-}
-
-void close_csv(std::ofstream& f, const std::filesystem::path& p) {
-  f.close();
-  if (!f) throw std::runtime_error(p.string() + ": write failed");
 }
 
 std::string g17(double x) {
@@ -370,7 +348,7 @@ int run_way_montecarlo(const WayArgs& a) {
   const fs::path dir(a.out);
   fs::create_directories(dir);
   const auto csv = dir / "way_montecarlo.csv";
-  std::ofstream f = open_csv(csv);
+  std::ofstream f = open_output(csv);
   f << "sigma_rho_mm,node,trials,usable,degenerate,no_turn,too_few,wrong_flip,mu_s_mm,"
        "mu_u_mm,sigma_s_mm,sigma_u_mm,frame_rms_mm,thesis_mu_s_mm,thesis_mu_u_mm,thesis_sigma_s_mm,"
        "thesis_sigma_u_mm\n";
@@ -384,10 +362,10 @@ int run_way_montecarlo(const WayArgs& a) {
       for (int stat = 0; stat < 4; ++stat) f << ',' << kThesis[stat][k][i];
       f << '\n';
     }
-  close_csv(f, csv);
+  close_output(f, csv);
   // Per sigma_rho, the mean over p_1..p_4 (what the plot shows).
   const auto mcsv = dir / "way_montecarlo_mean.csv";
-  std::ofstream m = open_csv(mcsv);
+  std::ofstream m = open_output(mcsv);
   m << "sigma_rho_mm,sigma_s_mm,sigma_u_mm,thesis_sigma_s_mm,thesis_sigma_u_mm,frame_rms_mm\n";
   for (int k = 0; k < kSigmas; ++k) {
     double v[5] = {};
@@ -402,7 +380,7 @@ int run_way_montecarlo(const WayArgs& a) {
     for (double x : v) m << ',' << g17(x);
     m << '\n';
   }
-  close_csv(m, mcsv);
+  close_output(m, mcsv);
   const auto png = dir / "way_montecarlo.png";
   const auto script = dir / "way_montecarlo.gp";
   {

@@ -3,54 +3,14 @@
 #include "uwb/follow/fix_error.hpp"
 
 #include <cmath>
-#include <numbers>
-#include <random>
 
 #include "uwb/core/check.hpp"
+#include "uwb/core/random.hpp"
 #include "uwb/follow/calibration.hpp"
 
 namespace uwb::follow {
 
 namespace {
-
-// splitmix64 of (seed, trial): the trial's own 64-bit seed. The same mixing as the simulator's
-// uwb::sim::mix_seed, written out here because `follow` sits below `sim` in the floors.
-std::uint64_t trial_seed(std::uint64_t seed, std::uint64_t trial) noexcept {
-  std::uint64_t z = seed + 0x9E3779B97F4A7C15ull * (trial + 1);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
-}
-
-// One trial's random numbers: a 64-bit Mersenne twister, uniforms from its top 53 bits and
-// normals by Box-Muller (written out, rather than std::normal_distribution, so the draws do not
-// depend on the standard library's implementation).
-class TrialRng {
- public:
-  explicit TrialRng(std::uint64_t seed) : eng_(seed) {}
-  /// Uniform on [0, 1).
-  double uniform() { return static_cast<double>(eng_() >> 11) * 0x1.0p-53; }
-  double uniform(double lo, double hi) { return lo + (hi - lo) * uniform(); }
-  /// Standard normal.
-  double normal() {
-    if (has_spare_) {
-      has_spare_ = false;
-      return spare_;
-    }
-    const double u1 = 1.0 - uniform();  // (0, 1]: log(u1) finite
-    const double u2 = uniform();
-    const double r = std::sqrt(-2.0 * std::log(u1));
-    const double a = 2.0 * std::numbers::pi * u2;
-    spare_ = r * std::sin(a);
-    has_spare_ = true;
-    return r * std::cos(a);
-  }
-
- private:
-  std::mt19937_64 eng_;
-  double spare_ = 0;
-  bool has_spare_ = false;
-};
 
 std::string check_models(const std::vector<model::RangeModel>& models, const char* field,
                          bool need_positive_sigma) {
@@ -109,7 +69,7 @@ std::vector<FixErrorTrial> run_fix_error_trials(const FixErrorScenario& sc, std:
 
   std::vector<FixErrorTrial> out(static_cast<std::size_t>(count));
   for (std::int64_t j = 0; j < count; ++j) {
-    TrialRng rng(trial_seed(seed, static_cast<std::uint64_t>(first + j)));
+    Rng rng(mix_seed(seed, static_cast<std::uint64_t>(first + j)));
     FixErrorTrial& t = out[static_cast<std::size_t>(j)];
     // The leader: horizontal distance and bearing uniform; on the ground, z = +h in <U>
     // (Z_u down), unless the tag is elevated.

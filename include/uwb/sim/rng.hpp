@@ -9,15 +9,13 @@
 #include <random>
 #include <string_view>
 
+#include "uwb/core/random.hpp"
+
 namespace uwb::sim {
 
-/// splitmix64 of (seed, stream): an independent 64-bit seed for one stream of a simulation.
-constexpr std::uint64_t mix_seed(std::uint64_t seed, std::uint64_t stream) noexcept {
-  std::uint64_t z = seed + 0x9E3779B97F4A7C15ull * (stream + 1);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
-}
+/// splitmix64 of (seed, stream): an independent 64-bit seed for one stream of a simulation
+/// (uwb::mix_seed, core/random.hpp).
+using uwb::mix_seed;
 
 /// FNV-1a hash of a stream name ("trajectory/alice", "clock/A3").
 constexpr std::uint64_t stream_id(std::string_view name) noexcept {

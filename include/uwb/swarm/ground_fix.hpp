@@ -17,7 +17,7 @@
 
 #include "uwb/core/status.hpp"
 #include "uwb/core/types.hpp"
-#include "uwb/swarm/rng.hpp"
+#include "uwb/core/random.hpp"
 #include "uwb/sync/dtdoa_uncertainty.hpp"
 
 namespace uwb::swarm {

@@ -32,7 +32,7 @@
 #include <vector>
 
 #include "uwb/swarm/infrastructure.hpp"
-#include "uwb/swarm/rng.hpp"
+#include "uwb/core/random.hpp"
 #include "uwb/swarm/roles.hpp"
 
 namespace uwb::swarm {
