@@ -2,6 +2,8 @@
 // (Hanyang, MILUV). Columns are resolved by name; every cell a reader uses is parsed strictly
 // (the whole cell must be a finite number or an integer id), and each error is an InputError
 // naming the file, the 1-based line and the column. Lenient reads skip and count (ReadReport).
+// Cells may be double-quoted (RFC 4180: a quoted cell may hold commas, "" is a literal quote),
+// as MILUV's `pair` column "(11, 2)" is.
 #pragma once
 
 #include <charconv>
@@ -36,6 +38,32 @@ inline std::vector<std::string_view> split(std::string_view line, char sep = ','
   return cells;
 }
 
+/// Splits a CSV line on commas outside double quotes; cells are trimmed (unquoted ones) and
+/// unquoted. False for an unterminated quote.
+inline bool split_quoted(std::string_view line, std::vector<std::string>& cells) {
+  cells.clear();
+  std::string cur;
+  bool quoted = false, was_quoted = false;
+  for (std::size_t i = 0; i < line.size(); ++i) {
+    const char c = line[i];
+    if (quoted) {
+      if (c != '"') cur += c;
+      else if (i + 1 < line.size() && line[i + 1] == '"') cur += line[++i];
+      else quoted = false;
+    } else if (c == '"') {
+      quoted = was_quoted = true;
+    } else if (c == ',') {
+      cells.emplace_back(was_quoted ? std::string_view(cur) : trim(cur));
+      cur.clear();
+      was_quoted = false;
+    } else {
+      cur += c;
+    }
+  }
+  cells.emplace_back(was_quoted ? std::string_view(cur) : trim(cur));
+  return !quoted;
+}
+
 /// The first 40 characters of `s` with control characters escaped, for messages.
 inline std::string printable(std::string_view s) {
   std::string out;
@@ -64,8 +92,9 @@ class CsvTable {
   /// Reads the header row; false when the file is empty.
   bool read_header() {
     if (!next_raw()) return false;
-    const auto cells = split(line_);
-    for (std::size_t i = 0; i < cells.size(); ++i) columns_[std::string(cells[i])] = i;
+    if (!split_quoted(line_, cells_))
+      throw InputError(name_, line_no_, "", "unterminated quote in the header");
+    for (std::size_t i = 0; i < cells_.size(); ++i) columns_[cells_[i]] = i;
     return true;
   }
 
@@ -76,19 +105,20 @@ class CsvTable {
     return it->second;
   }
 
-  /// Next non-empty data row, split into cells; false at end of file.
+  /// Next non-empty data row, split into cells; false at end of file. A row with an
+  /// unterminated quote is an error (counted and skipped when lenient).
   bool next_row() {
     while (next_raw()) {
       if (trim(line_).empty()) continue;
-      cells_ = split(line_);
-      return true;
+      if (split_quoted(line_, cells_)) return true;
+      fail(InputError(name_, line_no_, "", "unterminated quote"));
     }
     return false;
   }
-  const std::vector<std::string_view>& cells() const { return cells_; }
+  const std::vector<std::string>& cells() const { return cells_; }
   /// The cell, or an empty view when the row is shorter.
   std::string_view cell(std::size_t col) const {
-    return col < cells_.size() ? cells_[col] : std::string_view{};
+    return col < cells_.size() ? std::string_view(cells_[col]) : std::string_view{};
   }
   /// The cell of column `col` (named `name`); a missing cell is an error.
   std::string_view cell(std::size_t col, const std::string& name) const {
@@ -151,7 +181,7 @@ class CsvTable {
   std::string line_;
   std::size_t line_no_ = 0;
   std::map<std::string, std::size_t> columns_;
-  std::vector<std::string_view> cells_;
+  std::vector<std::string> cells_;
 };
 
 }  // namespace uwb::io::detail

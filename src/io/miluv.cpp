@@ -4,7 +4,7 @@
 // every cell the reader uses is parsed strictly (the whole cell must be a finite number or
 // integer), so a corrupt cell is reported with its file, 1-based line and column name.
 // uwb_range.csv has one quoted cell with a comma inside ("(11, 2)"), so its rows are split with
-// quotes respected (QuotedTable). The YAML configuration holds vectors as strings "[x, y, z]";
+// quotes respected (csv_table.hpp). The YAML configuration holds vectors as strings "[x, y, z]";
 // those are parsed here with the line of the YAML node in the message.
 #include "uwb/io/miluv.hpp"
 
@@ -41,122 +41,6 @@ class Table : public detail::CsvTable {
   void read_header() {
     if (!CsvTable::read_header()) throw InputError(name(), 0, "", "empty file").with_kind("empty");
   }
-};
-
-/// Splits a CSV line on commas outside double quotes (RFC 4180: a quoted cell may hold commas,
-/// "" is a literal quote); cells are trimmed and unquoted. False for an unterminated quote.
-bool split_quoted(const std::string& line, std::vector<std::string>& cells) {
-  cells.clear();
-  std::string cur;
-  bool quoted = false, was_quoted = false;
-  for (std::size_t i = 0; i < line.size(); ++i) {
-    const char c = line[i];
-    if (quoted) {
-      if (c != '"') cur += c;
-      else if (i + 1 < line.size() && line[i + 1] == '"') cur += line[++i];
-      else quoted = false;
-    } else if (c == '"') {
-      quoted = was_quoted = true;
-    } else if (c == ',') {
-      cells.emplace_back(was_quoted ? std::string_view(cur) : trim(cur));
-      cur.clear();
-      was_quoted = false;
-    } else {
-      cur += c;
-    }
-  }
-  cells.emplace_back(was_quoted ? std::string_view(cur) : trim(cur));
-  return !quoted;
-}
-
-/// A header-resolved CSV source like detail::CsvTable, with quoted cells (split_quoted); the same
-/// messages and lenient-mode counting.
-class QuotedTable {
- public:
-  QuotedTable(const fs::path& path, const ReadOptions& opts, ReadReport* report)
-      : name_(path.string()), in_(path, std::ios::binary), opts_(opts), report_(report) {
-    if (!in_) throw InputError(name_, 0, "", "cannot open file").with_kind("io");
-  }
-  const std::string& name() const { return name_; }
-  std::size_t line_no() const { return line_no_; }
-
-  void read_header() {
-    if (!next_raw()) throw InputError(name_, 0, "", "empty file").with_kind("empty");
-    if (!split_quoted(line_, cells_))
-      throw InputError(name_, line_no_, "", "unterminated quote in the header");
-    for (std::size_t i = 0; i < cells_.size(); ++i) columns_[cells_[i]] = i;
-  }
-  std::size_t column(const std::string& name) const {
-    const auto it = columns_.find(name);
-    if (it == columns_.end())
-      throw InputError(name_, 1, name, "missing column").with_kind("missing-field");
-    return it->second;
-  }
-  /// Next non-empty row; false at end of file. A row with an unterminated quote is an error
-  /// (counted and skipped when lenient).
-  bool next_row() {
-    while (next_raw()) {
-      if (trim(line_).empty()) continue;
-      if (split_quoted(line_, cells_)) return true;
-      fail(InputError(name_, line_no_, "", "unterminated quote"));
-    }
-    return false;
-  }
-  std::string_view cell(std::size_t col, const std::string& name) const {
-    if (col >= cells_.size())
-      throw InputError(name_, line_no_, name,
-                       "missing cell (row has " + std::to_string(cells_.size()) + " cells)")
-          .with_kind("missing-field");
-    return cells_[col];
-  }
-  double number(std::size_t col, const std::string& name) const {
-    const std::string_view s = cell(col, name);
-    double v = 0;
-    const auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-    if (s.empty() || ec != std::errc{} || ptr != s.data() + s.size())
-      throw InputError(name_, line_no_, name, "must be a number (got '" + printable(s) + "')");
-    if (!std::isfinite(v))
-      throw InputError(name_, line_no_, name, "must be finite").with_kind("non-finite");
-    return v;
-  }
-  int id(std::size_t col, const std::string& name) const {
-    const std::string_view s = cell(col, name);
-    int v = 0;
-    const auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-    if (s.empty() || ec != std::errc{} || ptr != s.data() + s.size() || v < 0)
-      throw InputError(name_, line_no_, name,
-                       "must be a non-negative integer id (got '" + printable(s) + "')")
-          .with_kind("bad-value");
-    return v;
-  }
-  void fail(const InputError& e) const {
-    if (!opts_.lenient) throw e;
-    if (report_) report_->add_skip(e);
-  }
-  void kept() const {
-    if (report_) {
-      ++report_->records;
-      report_->record_lines.push_back(line_no_);
-    }
-  }
-
- private:
-  bool next_raw() {
-    if (!std::getline(in_, line_)) return false;
-    ++line_no_;
-    if (report_) ++report_->lines;
-    if (!line_.empty() && line_.back() == '\r') line_.pop_back();
-    return true;
-  }
-
-  std::string name_;
-  std::ifstream in_;
-  ReadOptions opts_;
-  ReadReport* report_;
-  std::string line_;
-  std::size_t line_no_ = 0;
-  std::map<std::string, std::size_t> columns_;
-  std::vector<std::string> cells_;
 };
 
 /// Adds one file's report to a total (records counted by the caller).
@@ -245,7 +129,7 @@ DsTwrRange ds_twr_range(const DsTwrStamps& s, double c_mps, double period_ns) {
 std::vector<RangeRow> read_ranges(const fs::path& path, const std::string& robot,
                                   const ReadOptions& opts, ReadReport* report) {
   if (report) *report = {};
-  QuotedTable tab(path, opts, report);
+  Table tab(path, opts, report);
   tab.read_header();
   struct Col {
     const char* name;
