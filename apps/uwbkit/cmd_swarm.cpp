@@ -43,6 +43,7 @@ struct SwarmCmdArgs {
   double speed_mps = 1;
   double dt_s = 1;
   bool literal_prior = false;
+  bool way_start = false;
   double check_sd_m = -1;
   bool quiet = false;
 };
@@ -72,6 +73,7 @@ sw::Figure8Options options_from(const SwarmCmdArgs& a) {
   o.mission.velocity_mps = uwb::Vec2(a.speed_mps, 0);
   o.mission.dt_s = a.dt_s;
   o.mission.prior_with_motion = !a.literal_prior;
+  o.mission.way_start = a.way_start;
   o.fix.toa_sigma_m = a.toa_sigma_m > 0
                           ? a.toa_sigma_m
                           : sw::dtdoa_toa_sigma_m(uwb::sync::DtdoaEstimatorSpec{}, 5);
@@ -292,6 +294,9 @@ const Command kSwarm{
           ->capture_default_str();
       sub.add_option("--dt", a->dt_s, "delta_t between range exchanges [s]")
           ->capture_default_str();
+      sub.add_flag("--way-start", a->way_start,
+                   "X_0 by the WAY start (UAV 0 flies a known left turn; ranges only) instead of "
+                   "MDS with the gauge from the truth");
       sub.add_flag("--literal-prior", a->literal_prior,
                    "Moving UAVs' prior = previous estimate (as printed), not + displacement");
       sub.add_option("--check-sd", a->check_sd_m,

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "uwb/core/check.hpp"
+#include "uwb/relative/way.hpp"
 
 namespace uwb::swarm {
 
@@ -34,6 +35,8 @@ std::string MissionOptions::validate() const {
   if (!std::isfinite(range_bias_m)) return "range_bias_m: must be finite";
   if (!std::isfinite(range_sigma_m) || range_sigma_m < 0)
     return "range_sigma_m: must be finite and >= 0";
+  if (!std::isfinite(way_step_m) || !(way_step_m > 0)) return "way_step_m: must be finite and > 0";
+  if (way_rounds < 1) return "way_rounds: must be >= 1";
   return {};
 }
 
@@ -42,11 +45,42 @@ Mission::Mission(const MissionOptions& opts, std::uint64_t seed) : opts_(opts), 
   const int q = static_cast<int>(opts_.start_p.cols());
   roles_ = split_roles(q, opts_.hovering);
   cur_.truth = opts_.start_p;
-  const InitialEstimate x0 = initial_infrastructure(measure_planar(), cur_.truth);
-  cur_.estimate = x0.p;
-  cur_.status = x0.status;
   cur_.roles = roles_;
-  cur_.swapped = usable(x0.status) && update_roles(roles_, cur_.estimate, opts_.roles);
+  if (opts_.way_start) {
+    way_start();
+  } else {
+    const InitialEstimate x0 = initial_infrastructure(measure_planar(), cur_.truth);
+    cur_.estimate = x0.p;
+    cur_.status = x0.status;
+  }
+  cur_.swapped = usable(cur_.status) && update_roles(roles_, cur_.estimate, opts_.roles);
+}
+
+void Mission::way_start() {
+  const auto q = cur_.truth.cols();
+  const Vec2 s0 = opts_.start_p.col(0);
+  const Vec2 leg1(opts_.way_step_m, 0), leg2(0, opts_.way_step_m);  // +x, then +y: a left turn
+  const Vec2 p0[3] = {s0 - leg1 - leg2, s0 - leg2, s0};
+  relative::Way way(static_cast<int>(q));
+  relative::WayEpoch out;
+  for (int e = 0; e < 3; ++e) {
+    cur_.truth.col(0) = p0[e];
+    MatX r = MatX::Zero(q, q);
+    for (int k = 0; k < opts_.way_rounds; ++k) r += measure_planar();
+    relative::WayInput in;
+    in.range_m = r / opts_.way_rounds;
+    in.turn = e == 2 ? relative::Turn::kCounterClockwise : relative::Turn::kUnknown;
+    out = way.push(in);
+  }
+  cur_.way_epochs = 3;
+  cur_.status = out.status;
+  cur_.estimate = relative::Points<2>::Zero(2, q);
+  if (!usable(out.status)) return;
+  // UAV 0's frame: origin at p0[0], x along leg 1 (here the world's +x), y to its left.
+  const double a = std::atan2(leg1.y(), leg1.x());
+  Mat2 R;
+  R << std::cos(a), -std::sin(a), std::sin(a), std::cos(a);
+  cur_.estimate = (R * out.p_node0).colwise() + p0[0];
 }
 
 MatX Mission::measure_planar() {

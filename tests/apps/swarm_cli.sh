@@ -40,6 +40,17 @@ cmp "$work/f8_1/swarm_tracks.csv" "$work/f8_2/swarm_tracks.csv" \
 "$uwbkit" swarm --runs 6 --epochs 60 --seed 7 -q --range-bias 0 --range-sigma 0.05 \
   -o "$work/f8_quiet" > "$work/f8_quiet.log" || fail "swarm low noise"
 
+# The WAY start (ranges only, UAV 0's known turn) runs and stays within a few metres.
+"$uwbkit" swarm --runs 4 --epochs 40 --seed 7 -q --way-start --range-bias 0 --range-sigma 0.1 \
+  -o "$work/way" > "$work/way.log" || fail "swarm --way-start"
+grep -q "median" "$work/way.log" || fail "swarm --way-start: no summary"
+python3 - "$work/way.log" <<'PY'
+import re, sys
+m = re.search(r"median ([0-9.]+), p95 ([0-9.]+)", open(sys.argv[1]).read())
+assert m and float(m.group(1)) < 1.0, m and m.group(0)
+print(f"--way-start: median {m.group(1)} m, p95 {m.group(2)} m")
+PY
+
 python3 - "$work" <<'PY'
 import csv, sys
 w = sys.argv[1]

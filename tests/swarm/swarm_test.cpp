@@ -203,6 +203,34 @@ TEST(Mission, NoiseFreeTracksTruthExactlyThroughSwaps) {
   EXPECT_LT((f.p - Vec2(42, 3)).norm(), kExact_m);
 }
 
+// The WAY start of [187]: UAV 0 flies two legs with a known left turn while the others hover;
+// from ranges only, every UAV is mapped in UAV 0's frame and the mission continues from there.
+TEST(Mission, WayStartMapsTheSwarmFromRangesOnly) {
+  MissionOptions o = noise_free();
+  o.way_start = true;
+  Mission m(o, 3);
+  ASSERT_EQ(m.current().status, SolveStatus::kOk);
+  EXPECT_EQ(m.current().way_epochs, 3);
+  EXPECT_LT((m.current().estimate - m.current().truth).cwiseAbs().maxCoeff(), 1e-6);
+  for (int l = 0; l < 20; ++l) ASSERT_TRUE(usable(m.step().status));
+  EXPECT_LT((m.current().estimate - m.current().truth).cwiseAbs().maxCoeff(), 1e-6);
+
+  // With ranging noise the WAY start is as good as its one turn: seeded, sigma 0.1 m.
+  const std::uint64_t seed = 17;
+  std::printf("seed %llu\n", static_cast<unsigned long long>(seed));
+  o.range_sigma_m = 0.1;
+  double worst = 0;
+  for (std::uint64_t k = 0; k < 20; ++k) {
+    Mission n(o, mix_seed(seed, k));
+    ASSERT_TRUE(usable(n.current().status));
+    worst = std::max(worst, (n.current().estimate - n.current().truth).colwise().norm().maxCoeff());
+  }
+  std::printf("WAY start, sigma 0.1 m, 20 runs: worst UAV error %.3f m\n", worst);
+  EXPECT_LT(worst, 1.0);
+  o.way_rounds = 0;
+  EXPECT_EQ(o.validate(), "way_rounds: must be >= 1");
+}
+
 TEST(MonteCarlo, InfraErrorZeroNoiseIsExactAndBiasShifts) {
   InfraErrorScenario sc;
   sc.sigma_eta_m = 0;

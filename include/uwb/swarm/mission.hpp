@@ -31,8 +31,8 @@
 #include <string>
 #include <vector>
 
-#include "uwb/swarm/infrastructure.hpp"
 #include "uwb/core/random.hpp"
+#include "uwb/swarm/infrastructure.hpp"
 #include "uwb/swarm/roles.hpp"
 
 namespace uwb::swarm {
@@ -54,6 +54,16 @@ struct MissionOptions {
   double range_bias_m = 0.0;        ///< mu_rho of the true ranging error [m]
   double range_sigma_m = 0.1;       ///< sigma_rho of the true ranging error [m] (>= 0)
   bool prior_with_motion = true;    ///< moving UAVs' prior: + velocity * dt_s (see above)
+  /// X_0 from the WAY start of [187] (relative::Way) instead of MDS + the gauge taken from the
+  /// truth (the thesis's "estimates without ambiguity when the algorithm starts", default):
+  /// before epoch 0, UAV 0 alone flies two legs of `way_step_m`, along +x then +y (a known left
+  /// turn), into its start position while the others hover; WAY maps every UAV in UAV 0's frame
+  /// (origin where it began, x along its first leg) from ranges only, and that frame is placed
+  /// in the world by UAV 0's own start and commanded first leg, which it knows. The ranges of
+  /// each WAY epoch are averaged over `way_rounds` exchanges.
+  bool way_start = false;
+  double way_step_m = 4.0;          ///< length of each WAY leg [m]; > 0
+  int way_rounds = 10;              ///< exchanges averaged per WAY epoch; >= 1
 
   /// Empty when valid, otherwise "field: rule" for the first broken field.
   std::string validate() const;
@@ -68,6 +78,7 @@ struct MissionEpoch {
   Roles roles;                   ///< the roles this epoch's update ran with
   bool swapped = false;          ///< the rule swapped the roles after this epoch
   int rounds = 0;                ///< majorization exchange rounds (0 at l = 0)
+  int way_epochs = 0;            ///< epoch 0 with way_start: WAY epochs flown before it
   SolveStatus status = SolveStatus::kInvalidInput;  ///< MDS (l = 0) or majorization status
 };
 
@@ -91,6 +102,7 @@ class Mission {
 
  private:
   MatX measure_planar();
+  void way_start();
 
   MissionOptions opts_;
   Rng rng_;
