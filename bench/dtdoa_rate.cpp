@@ -7,10 +7,12 @@
 // the room, hanyang channel, 0.45 ns jitter.
 //
 //   uwb_dtdoa_rate [--tags N] [--seconds S] [--seed N] [--height] [--rounds N] [--profile ROUNDS]
+//                  [--profile-records] [--step-tol M]
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <map>
 #include <string>
 
 #include "uwb/sim/simulator.hpp"
@@ -27,6 +29,8 @@ struct Args {
   bool height = false;
   int rounds = 5;           // timed rounds after a warm-up; the best of each path is reported
   int profile_rounds = 0;  // > 0: only the decoded-frames path, this many times (for perf)
+  bool profile_records = false;  // with --profile: the records path instead
+  double step_tol_m = 0;   // > 0: the solver's step tolerance instead of DtdoaOptions' default
 };
 
 Args parse(int argc, char** argv) {
@@ -45,9 +49,11 @@ Args parse(int argc, char** argv) {
     else if (k == "--seed") a.seed = std::strtoull(next(), nullptr, 10);
     else if (k == "--height") a.height = true;
     else if (k == "--profile") a.profile_rounds = std::atoi(next());
+    else if (k == "--profile-records") a.profile_records = true;
     else if (k == "--rounds") a.rounds = std::max(1, std::atoi(next()));
+    else if (k == "--step-tol") a.step_tol_m = std::atof(next());
     else {
-      std::fprintf(stderr, "usage: uwb_dtdoa_rate [--tags N] [--seconds S] [--seed N] [--height] [--rounds N] [--profile ROUNDS]\n");
+      std::fprintf(stderr, "usage: uwb_dtdoa_rate [--tags N] [--seconds S] [--seed N] [--height] [--rounds N] [--profile ROUNDS [--profile-records]] [--step-tol M]\n");
       std::exit(k == "--help" || k == "-h" ? 0 : 2);
     }
   }
@@ -69,6 +75,8 @@ struct Run {
   std::size_t fixes = 0;
   double iterations = 0;  // solver iterations, summed (fast path)
   std::uint64_t rejected = 0;  // fixes the gates rejected (fast path)
+  std::vector<sync::DtdoaFix> fixes_out;  // the fast path's fixes, in order
+  std::vector<int> fix_tags;              // ... and the tag of each
 };
 
 Run time_pipeline(const Site& site, const std::vector<Record>& recs, sync::DtdoaOptions o) {
@@ -119,15 +127,25 @@ Run time_fast(const Site& site, const std::vector<std::pair<int, sync::DtdoaFram
   out.reserve(frames.size() / 8);
   sync::DtdoaFix fix;
   const auto t0 = std::chrono::steady_clock::now();
+  std::vector<int> tags_out;
+  tags_out.reserve(out.capacity());
   for (const auto& [tag, f] : frames)
-    if (pipes[static_cast<std::size_t>(tag)].push(f, fix) == sync::DtdoaEvent::kFix) out.push_back(fix);
-  for (auto& p : pipes)
-    if (p.flush(fix) == sync::DtdoaEvent::kFix) out.push_back(fix);
+    if (pipes[static_cast<std::size_t>(tag)].push(f, fix) == sync::DtdoaEvent::kFix) {
+      out.push_back(fix);
+      tags_out.push_back(tag);
+    }
+  for (std::size_t i = 0; i < pipes.size(); ++i)
+    if (pipes[i].flush(fix) == sync::DtdoaEvent::kFix) {
+      out.push_back(fix);
+      tags_out.push_back(static_cast<int>(i));
+    }
   Run run;
   run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   run.fixes = out.size();
   for (const sync::DtdoaFix& x : out) run.iterations += x.iterations;
   for (const auto& p : pipes) run.rejected += p.counters().rejected_fixes;
+  run.fixes_out = std::move(out);
+  run.fix_tags = std::move(tags_out);
   return run;
 }
 
@@ -169,6 +187,7 @@ int main(int argc, char** argv) {
               static_cast<unsigned long long>(a.seed), a.tags, a.seconds, recs.size(),
               a.height ? ", known height 1.2 m (2-D)" : ", 3-D");
   sync::DtdoaOptions o;
+  if (a.step_tol_m > 0) o.solver.step_tolerance_m = a.step_tol_m;
   if (a.height) {
     o.solver.dim = 2;
     o.solver.known_height_m = z;
@@ -185,11 +204,12 @@ int main(int argc, char** argv) {
     double secs = 0;
     std::size_t fixes = 0;
     for (int round = 0; round < a.profile_rounds; ++round) {
-      const Run fr = time_fast(site, frames, a.tags, o, true);
+      const Run fr = a.profile_records ? time_pipeline(site, recs, o) : time_fast(site, frames, a.tags, o, true);
       secs += fr.seconds;
       fixes += fr.fixes;
     }
-    std::printf("  fast path only: %.2f us/fix over %d rounds\n", 1e6 * secs / fixes, a.profile_rounds);
+    std::printf("  %s only: %.2f us/fix over %d rounds\n", a.profile_records ? "records path" : "fast path",
+                1e6 * secs / fixes, a.profile_rounds);
     return 0;
   }
   // Interleaved rounds (the first a warm-up); each path's best round is reported, which on a
@@ -221,6 +241,26 @@ int main(int argc, char** argv) {
               fixed.fixes, fixed.seconds, fixed.fixes / fixed.seconds, 1e6 * fixed.seconds / fixed.fixes);
   std::printf("  records, general solver:      %zu fixes in %.3f s = %.0f fixes/s (%.2f us/fix)\n",
               gen.fixes, gen.seconds, gen.fixes / gen.seconds, 1e6 * gen.seconds / gen.fixes);
+  // What the step tolerance costs in accuracy: the same fixes solved to a 1 nm step.
+  {
+    sync::DtdoaOptions tight = o;
+    tight.solver.step_tolerance_m = 1e-9;
+    const Run t = time_fast(site, frames, a.tags, tight, true);
+    std::map<std::pair<int, double>, Vec3> tight_fix;
+    for (std::size_t i = 0; i < t.fixes_out.size(); ++i)
+      tight_fix[{t.fix_tags[i], t.fixes_out[i].t}] = t.fixes_out[i].p_world;
+    std::vector<double> dp;
+    for (std::size_t i = 0; i < fast.fixes_out.size(); ++i)
+      if (const auto it = tight_fix.find({fast.fix_tags[i], fast.fixes_out[i].t}); it != tight_fix.end())
+        dp.push_back((it->second - fast.fixes_out[i].p_world).norm());
+    std::sort(dp.begin(), dp.end());
+    const double p9999 = dp.empty() ? 0 : dp[static_cast<std::size_t>(0.9999 * static_cast<double>(dp.size() - 1))];
+    const auto over_mm = static_cast<std::size_t>(dp.end() - std::upper_bound(dp.begin(), dp.end(), 1e-3));
+    std::printf("  step tolerance %.0e m against 1e-9 m: %zu / %zu fixes, %zu in both, |dp| p99.99 %.2e m, "
+                "max %.2e m, %zu over 1 mm; %.2f / %.2f iterations/fix\n",
+                o.solver.step_tolerance_m, fast.fixes, t.fixes, dp.size(), p9999, dp.empty() ? 0.0 : dp.back(), over_mm,
+                fast.iterations / static_cast<double>(fast.fixes), t.iterations / static_cast<double>(t.fixes));
+  }
   std::printf("  ratios: records fixed / general %.2fx; fast path / records %.2fx; fast path / frames -> records %.2fx; shared fits / per-tag fits %.2fx\n",
               gen.seconds / fixed.seconds, fixed.seconds / fast.seconds, fr.seconds / fast.seconds,
               own.seconds / fast.seconds);

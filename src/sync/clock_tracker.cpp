@@ -141,10 +141,6 @@ void ClockTracker::refit() {
   intercept_ = (my + ref_y_) - rate_ * (mx + ref_x_);
 }
 
-double ClockTracker::span_s() const noexcept {
-  return n_ < 2 ? 0.0 : (back().x - front().x) * kDwTick_s;
-}
-
 double ClockTracker::local_of(std::int64_t remote) const noexcept {
   const double x = last_x_ + static_cast<double>(diff(remote, last_remote_));
   const double y = intercept_ + rate_ * x;

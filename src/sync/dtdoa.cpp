@@ -49,9 +49,11 @@ void DtdoaCounters::add(const DtdoaCounters& o) {
   track_restarts += o.track_restarts;
 }
 
-DtdoaFrame decode_frame(const RxRecord& r, const Site& site) {
+DtdoaFrame decode_frame(const RxRecord& r, const Site& site) { return decode_frame(r, site.find(r.tx)); }
+
+DtdoaFrame decode_frame(const RxRecord& r, int tx_index) {
   DtdoaFrame f;
-  f.tx = site.find(r.tx);
+  f.tx = tx_index;
   f.t = r.t;
   f.seq = r.seq;
   f.tx_ticks = r.tx_ticks;
@@ -527,20 +529,25 @@ const std::string& DtdoaTag::id() const noexcept { return impl_->id; }
 
 DtdoaEngine::DtdoaEngine(const Site& site, DtdoaOptions opts) : site_(site), opts_(std::move(opts)) {
   validate(opts_, site_);
-  for (std::size_t i = 0; i < site_.anchors.size(); ++i)
-    anchor_index_.emplace(site_.anchors[i].id, static_cast<int>(i));
+  for (const Anchor& a : site_.anchors) route_.emplace(a.id, nullptr);  // what anchors hear: not ours
   anchor_clocks_ = std::make_shared<DtdoaAnchorClocks>(site_.anchors.size(), opts_.anchor_sync);
 }
 
 void DtdoaEngine::push(const Record& r, std::vector<Record>& out) {
   const auto* rx = std::get_if<RxRecord>(&r);
-  if (!rx || anchor_index_.contains(rx->rx)) return;  // only what tags hear
-  auto it = tag_index_.find(rx->rx);
-  if (it == tag_index_.end()) {
+  if (!rx) return;
+  auto it = route_.find(rx->rx);  // one lookup per record: a tag's pipeline, or an anchor
+  if (it == route_.end()) {
     DtdoaTag& tag = tags_.emplace(rx->rx, DtdoaTag(rx->rx, site_, opts_, anchor_clocks_)).first->second;
-    it = tag_index_.emplace(rx->rx, &tag).first;
+    it = route_.emplace(rx->rx, &tag).first;
   }
-  it->second->push(decode_frame(*rx, site_), out);
+  if (!it->second) return;  // only what tags hear
+  // Every tag hears the same broadcast, so consecutive records mostly share their sender.
+  if (rx->tx != last_tx_) {
+    last_tx_ = rx->tx;
+    last_tx_index_ = site_.find(rx->tx);
+  }
+  it->second->push(decode_frame(*rx, last_tx_index_), out);
 }
 
 void DtdoaEngine::flush(std::vector<Record>& out) {

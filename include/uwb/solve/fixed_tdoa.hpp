@@ -76,6 +76,7 @@ inline constexpr int kTdoaLinearPasses = 2;
 template <int Dim, int MaxPairs = kFixedTdoaCapacity>
 class FixedTdoa {
   static_assert(Dim == 2 || Dim == 3, "Dim must be 2 or 3");
+  static_assert(MaxPairs > 0, "MaxPairs must be a fixed capacity");
 
  public:
   using VecD = Eigen::Matrix<double, Dim, 1>;
@@ -277,6 +278,18 @@ class FixedTdoa {
   SolveStatus finish_load(int m, const Vec3& centroid) {
     centroid_ = centroid;
     if (Dim == 2) centroid_.z() = z_fixed_;
+    for (int k = 0; k < m; ++k) {
+      hx_[k] = a_(k, 0);
+      hy_[k] = a_(k, 1);
+      hz_[k] = a_(k, 2);
+      hd_[k] = delta_(k);
+      hw_[k] = winv_(k);
+    }
+    mp_ = (m + 1) & ~1;
+    if (mp_ > m) {  // the pad: weightless, far from any tag
+      hx_[m] = hy_[m] = hz_[m] = 1e6;
+      hd_[m] = hw_[m] = 0;
+    }
     wsum_ = winv_.sum();
     c_ = 1.0 / (1.0 / s2ref_ + wsum_);
     m_ = m;
@@ -294,27 +307,14 @@ class FixedTdoa {
     return s - c_ * wx * wy;
   }
 
-  /// r = measured - predicted at x (delta space); J (optional) = d predicted / d x. With
-  /// `curv`, also what Newton's curvature needs: per anchor 1 / rho_k (0 within
-  /// kTdoaMinWeightRange_m of it: that term is left out) and the reference's unit vector and
-  /// 1 / rho_r.
-  struct Curvature {
-    VecN inv_rho;
-    VecD u_ref = VecD::Zero();
-    double inv_rho_ref = 0;
-  };
-  void evaluate(const VecD& x, VecN& r, JacN* J, Curvature* curv = nullptr) const {
+  /// r = measured - predicted at x (delta space); J (optional) = d predicted / d x.
+  void evaluate(const VecD& x, VecN& r, JacN* J) const {
     const Vec3 p = to_world(x);
     const Vec3 dr = p - ref_;
     const double rr = dr.norm();
     const Vec3 ur = rr > 0 ? Vec3(dr / rr) : Vec3::Zero();
     r.resize(m_);
     if (J) J->resize(m_, Dim);
-    if (curv) {
-      curv->inv_rho.resize(m_);
-      curv->u_ref = ur.template head<Dim>();
-      curv->inv_rho_ref = rr < detail::kTdoaMinWeightRange_m ? 0.0 : 1.0 / rr;
-    }
     for (int k = 0; k < m_; ++k) {
       const Vec3 d = p - a_.row(k).transpose();
       const double rk = d.norm();
@@ -322,7 +322,6 @@ class FixedTdoa {
       if (J) {
         const double inv = rk > 0 ? 1.0 / rk : 0.0;
         J->row(k) = (d * inv - ur).template head<Dim>().transpose();
-        if (curv) curv->inv_rho(k) = rk < detail::kTdoaMinWeightRange_m ? 0.0 : inv;
       }
     }
   }
@@ -457,61 +456,114 @@ class FixedTdoa {
 
   /// Levenberg-Marquardt / Newton from x (gn_impl of tdoa.cpp). Returns kOk, kMaxIterations,
   /// kDiverged or kDegenerateGeometry; x is the last accepted iterate.
-  /// Everything an iteration needs at one point, from one pass over the anchors: residuals,
-  /// Jacobian rows and curvature terms (evaluate), N and g (normal), the whitened cost (quad) and
-  /// sum_k r_k / s_k^2.
+  /// Everything an iteration needs at one point, from one pass over the anchors (the hot loop
+  /// of the DTDoA pipeline): N = J^T C^-1 J, g = J^T C^-1 r, the whitened cost and
+  /// sum_k r_k / s_k^2, and per anchor what Newton's curvature needs (hessian()): the unit
+  /// vector u_k, the residual and the range rho_k.
+  /// The anchors are taken two at a time (Eigen::Array2d: one SSE2 / NEON register), on the
+  /// structure-of-arrays copy hx_ ... hw_ padded to an even count with a weightless anchor; the
+  /// two lanes are summed at the end, so the result depends on the count, never on the build.
+  using Lane = Eigen::Array2d;
+  static constexpr int kPadded = (MaxPairs + 1) & ~1;
   struct Point {
-    VecN r;
-    JacN J;
-    Curvature cv;
     MatD N;
     VecD g;
     double cost = 0, wr = 0;
+    Vec3 ur = Vec3::Zero();
+    double rho_ref = 0;
+    alignas(16) double ux[kPadded], uy[kPadded], uz[kPadded], res[kPadded], rho[kPadded];
   };
+
+  static Lane lane(const double* a) { return Eigen::Map<const Lane, Eigen::Aligned16>(a); }
+  static void store(double* a, const Lane& v) { Eigen::Map<Lane, Eigen::Aligned16>{a} = v; }
 
   void evaluate_point(const VecD& x, Point& pt) const {
     const Vec3 p = to_world(x);
     const Vec3 dr = p - ref_;
     const double rr = dr.norm();
     const Vec3 ur = rr > 0 ? Vec3(dr / rr) : Vec3::Zero();
-    pt.r.resize(m_);
-    pt.J.resize(m_, Dim);
-    pt.cv.inv_rho.resize(m_);
-    pt.cv.u_ref = ur.template head<Dim>();
-    pt.cv.inv_rho_ref = rr < detail::kTdoaMinWeightRange_m ? 0.0 : 1.0 / rr;
-    MatD N = MatD::Zero();
-    VecD g = VecD::Zero(), wj = VecD::Zero();
-    double wr = 0, s = 0;
-    for (int k = 0; k < m_; ++k) {
-      const Vec3 d = p - a_.row(k).transpose();
-      const double rk = d.norm();
-      const double res = delta_(k) - (rk - rr);
-      const double inv = rk > 0 ? 1.0 / rk : 0.0;
-      pt.r(k) = res;
-      pt.cv.inv_rho(k) = rk < detail::kTdoaMinWeightRange_m ? 0.0 : inv;
-      const double w = winv_(k);
-      double jk[Dim];
+    pt.ur = ur;
+    pt.rho_ref = rr;
+    const Lane px = Lane::Constant(p.x()), py = Lane::Constant(p.y()), pz = Lane::Constant(p.z());
+    const Lane lrr = Lane::Constant(rr);
+    const Lane urx = Lane::Constant(ur.x()), ury = Lane::Constant(ur.y()), urz = Lane::Constant(ur.z());
+    // N's lower triangle: (0,0) (1,0) (1,1) [(2,0) (2,1) (2,2)].
+    constexpr int T = Dim * (Dim + 1) / 2;
+    Lane N[T], g[Dim], wj[Dim];
+    for (Lane& v : N) v.setZero();
+    for (int i = 0; i < Dim; ++i) g[i].setZero(), wj[i].setZero();
+    Lane wr = Lane::Zero(), s = Lane::Zero();
+    for (int k = 0; k < mp_; k += 2) {
+      const Lane dx = px - lane(hx_ + k), dy = py - lane(hy_ + k), dz = pz - lane(hz_ + k);
+      const Lane rk = (dx * dx + dy * dy + dz * dz).sqrt();
+      // rho = 0 only with d = 0: u = 0 then, as in the general path.
+      const Lane inv = rk.max(std::numeric_limits<double>::min()).inverse();
+      const Lane res = lane(hd_ + k) - (rk - lrr);
+      const Lane w = lane(hw_ + k);
+      const Lane u[3] = {dx * inv, dy * inv, dz * inv};
+      store(pt.ux + k, u[0]);
+      store(pt.uy + k, u[1]);
+      store(pt.uz + k, u[2]);
+      store(pt.res + k, res);
+      store(pt.rho + k, rk);
+      const Lane j[3] = {u[0] - urx, u[1] - ury, u[2] - urz};
+      int t = 0;
       for (int i = 0; i < Dim; ++i) {
-        jk[i] = d(i) * inv - ur(i);
-        pt.J(k, i) = jk[i];
+        const Lane wji = w * j[i];
+        for (int l = 0; l <= i; ++l, ++t) N[t] += wji * j[l];
+        g[i] += wji * res;
+        wj[i] += wji;
       }
-      for (int i = 0; i < Dim; ++i) {
-        const double wji = w * jk[i];
-        for (int j = 0; j <= i; ++j) N(i, j) += wji * jk[j];
-        g(i) += wji * res;
-        wj(i) += wji;
-      }
-      s += w * res * res;
-      wr += w * res;
+      const Lane wres = w * res;
+      s += wres * res;
+      wr += wres;
     }
+    double Ns[T], gs[Dim], wjs[Dim];
+    for (int t = 0; t < T; ++t) Ns[t] = N[t].sum();
+    for (int i = 0; i < Dim; ++i) gs[i] = g[i].sum(), wjs[i] = wj[i].sum();
+    const double wrs = wr.sum();
+    const double cwr = c_ * wrs;
+    int t = 0;
     for (int i = 0; i < Dim; ++i) {
-      for (int j = 0; j <= i; ++j) N(j, i) = N(i, j) -= c_ * wj(i) * wj(j);
-      g(i) -= c_ * wr * wj(i);
+      for (int l = 0; l <= i; ++l, ++t) pt.N(i, l) = pt.N(l, i) = Ns[t] - c_ * wjs[i] * wjs[l];
+      pt.g(i) = gs[i] - cwr * wjs[i];
     }
-    pt.N = N;
-    pt.g = g;
-    pt.cost = s - c_ * wr * wr;
-    pt.wr = wr;
+    pt.cost = s.sum() - cwr * wrs;
+    pt.wr = wrs;
+  }
+
+  /// Newton's Hessian at pt: N - sum_i coef_i (I - u_i u_i^T) / rho_i with coef = C^-1 r per
+  /// anchor (member k: v_k = w_k (r_k - c wr); the reference: -sum_k v_k), as
+  /// sum_i s_i u_i u_i^T - (sum_i s_i) I + N with s_i = coef_i / rho_i; a node within
+  /// kTdoaMinWeightRange_m of the tag is left out.
+  MatD hessian(const Point& pt) const {
+    constexpr int T = Dim * (Dim + 1) / 2;
+    Lane uu[T];
+    for (Lane& v : uu) v.setZero();
+    Lane vsum = Lane::Zero(), ssum = Lane::Zero();
+    const Lane cwr = Lane::Constant(c_ * pt.wr);
+    const Lane rmin = Lane::Constant(detail::kTdoaMinWeightRange_m);
+    for (int k = 0; k < mp_; k += 2) {
+      const Lane v = lane(hw_ + k) * (lane(pt.res + k) - cwr);
+      vsum += v;
+      const Lane rk = lane(pt.rho + k);
+      const Lane sk = (rk < rmin).select(Lane::Zero(), v / rk.max(std::numeric_limits<double>::min()));
+      const Lane u[3] = {lane(pt.ux + k), lane(pt.uy + k), lane(pt.uz + k)};
+      int t = 0;
+      for (int i = 0; i < Dim; ++i) {
+        const Lane su = sk * u[i];
+        for (int l = 0; l <= i; ++l, ++t) uu[t] += su * u[l];
+      }
+      ssum += sk;
+    }
+    const double sr = pt.rho_ref < detail::kTdoaMinWeightRange_m ? 0.0 : -vsum.sum() / pt.rho_ref;
+    const double s_sum = ssum.sum() + sr;
+    MatD H;
+    int t = 0;
+    for (int i = 0; i < Dim; ++i)
+      for (int l = 0; l <= i; ++l, ++t)
+        H(i, l) = H(l, i) = pt.N(i, l) + uu[t].sum() + sr * pt.ur(i) * pt.ur(l) - (i == l ? s_sum : 0.0);
+    return H;
   }
 
   /// What gn_impl leaves when it stops on a step shorter than the tolerance: the normal matrix
@@ -526,42 +578,21 @@ class FixedTdoa {
     // The model at the iterate and at the trial point; an accepted step flips `cur`.
     Point pts[2];
     int cur = 0;
-    MatD Ad, Hn, L;
+    MatD Ad, L;
     VecD dx, xn, diag;
     evaluate_point(x, pts[0]);
     double cost = pts[0].cost;
     double lambda = lambda0_, nu = 2.0;
+    const double step_tol2 = step_tol_ * step_tol_, max_d2 = max_distance_ * max_distance_;
     iterations = 0;
     for (int it = 0; it < max_iterations_; ++it) {
-      const VecN& r = pts[cur].r;
-      const JacN& J = pts[cur].J;
-      const Curvature& cv = pts[cur].cv;
       const MatD& N = pts[cur].N;
+      const MatD Hn = hessian(pts[cur]);
       const VecD& g = pts[cur].g;
       const double dmax = N.diagonal().maxCoeff();
       if (!(dmax > 0) || !std::isfinite(dmax)) return SolveStatus::kDegenerateGeometry;
       diag = N.diagonal().cwiseMax(detail::kTdoaDiagonalFloor * dmax);
-      // Newton's Hessian: N - sum_i coef_i (I - u_i u_i^T) / rho_i with coef = C^-1 r per
-      // anchor (member k: v_k; the reference: -sum_k v_k).
-      const double wr = pts[cur].wr;
-      // As sum_i s_i u_i u_i^T - (sum_i s_i) I with s_i = coef_i / rho_i; u_k = J_k + u_r.
-      double coef_ref = 0, s_sum = 0;
-      MatD uu = MatD::Zero();
-      for (int k = 0; k < m_; ++k) {
-        const double v = winv_(k) * (r(k) - c_ * wr);
-        coef_ref -= v;
-        const double sk = v * cv.inv_rho(k);
-        const VecD uk = J.row(k).transpose() + cv.u_ref;
-        uu.noalias() += (sk * uk) * uk.transpose();
-        s_sum += sk;
-      }
-      {
-        const double sr = coef_ref * cv.inv_rho_ref;
-        uu.noalias() += (sr * cv.u_ref) * cv.u_ref.transpose();
-        s_sum += sr;
-      }
-      Hn = N + uu;
-      Hn.diagonal().array() -= s_sum;
+      // Newton's Hessian (evaluate_point) where it is positive definite, else Gauss-Newton's N.
       const bool newton = detail::all_finite(Hn) && detail::cholesky(Hn, L);
       const MatD& base = newton ? Hn : N;
       for (;;) {  // inner loop: raise the damping until the step lowers the cost
@@ -574,7 +605,7 @@ class FixedTdoa {
         dx = detail::cholesky_solve(L, g);
         if (!detail::all_finite(dx)) return SolveStatus::kDegenerateGeometry;
         xn = x + dx;
-        if (dx.norm() < step_tol_) {
+        if (dx.squaredNorm() < step_tol2) {
           x = xn;
           if (last) *last = LastIterate{true, N, cost};
           return SolveStatus::kOk;
@@ -590,7 +621,7 @@ class FixedTdoa {
           cost = cost_n;
           lambda = std::max(lambda / 3.0, 1e-15);
           nu = 2.0;
-          if ((to_world(x) - centroid_).norm() > max_distance_) return SolveStatus::kDiverged;
+          if ((to_world(x) - centroid_).squaredNorm() > max_d2) return SolveStatus::kDiverged;
           break;
         }
         lambda *= nu;
@@ -650,6 +681,10 @@ class FixedTdoa {
 
   AnchorN a_;                 // the other anchors, measurement frame
   VecN sign_, delta_, winv_;  // pair sign (+1: a = reference), d(p, a_k) - d(p, ref), 1 / s_k^2
+  // The same as plain arrays for evaluate_point's loop: anchor x, y, z, delta, 1 / s_k^2,
+  // padded to mp_ (even) entries.
+  alignas(16) double hx_[kPadded], hy_[kPadded], hz_[kPadded], hd_[kPadded], hw_[kPadded];
+  int mp_ = 0;
   Vec3 ref_ = Vec3::Zero(), centroid_ = Vec3::Zero();
   double s2ref_ = 1, wsum_ = 0, c_ = 0;
   int m_ = 0;

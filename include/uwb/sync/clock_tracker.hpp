@@ -48,7 +48,7 @@ class ClockTracker {
   /// True once the fit holds at least two pairs.
   bool ready() const noexcept { return n_ >= 2; }
   /// Remote time spanned by the pairs of the fit [s] (the baseline of the rate estimate).
-  double span_s() const noexcept;
+  double span_s() const noexcept { return n_ < 2 ? 0.0 : (back().x - front().x) * kDwTick_s; }
   /// Relative rate v = d(local)/d(remote) of the fit (1 when not ready).
   double rate() const noexcept { return rate_; }
   /// Local ticks of remote stamp `remote` (wrapped to `bits`), from the fit.

@@ -57,10 +57,12 @@ struct DtdoaOptions {
   /// Sigma of one node's arrival [m] (a difference: sqrt 2 this). Four stamps of 0.45 ns
   /// jitter (thesis 2.5.2) make c sigma_eta sqrt 2 = 0.19 m per difference, i.e. 0.135 m here.
   double sigma_m = 0.135;
-  /// dim, known height, iterations. The step tolerance defaults to 10 um, not the solver's
-  /// 1 nm: a DW1000 tick is 4.7 mm of light, and Newton's last step squares the error, so a
-  /// 10 um step leaves the estimate nanometres from the minimum one solver iteration sooner.
-  solve::Options solver{.step_tolerance_m = 1e-5};
+  /// dim, known height, iterations. The step tolerance defaults to 0.1 mm, not the solver's
+  /// 1 nm: a DW1000 tick is 4.7 mm of light, and Newton's last step squares the error. In
+  /// uwb_dtdoa_rate (100 tags, 10 s) the fixes are then within 4 um of those solved to a 1 nm
+  /// step, with 1.4 solver iterations fewer per fix; a 1 mm step moved a few fixes by metres
+  /// (a slightly different fix starts the next solve in another basin).
+  solve::Options solver{.step_tolerance_m = 1e-4};
   int min_differences = 3;            ///< fewer in a cycle: no fix (needs dim differences at least)
   double max_speed_mps = 10;          ///< a fix implying more since the last one is rejected
   double max_rms_residual = 4;        ///< whitened RMS residual above this: rejected
@@ -109,6 +111,8 @@ struct DtdoaFrame {
 
 /// Decodes an rx record against `site`.
 DtdoaFrame decode_frame(const RxRecord& r, const Site& site);
+/// The same with the sender's site index already known (-1: not a site anchor).
+DtdoaFrame decode_frame(const RxRecord& r, int tx_index);
 
 /// A fix of the fast path (no strings): what a `position` record carries, by value.
 struct DtdoaFix {
@@ -203,17 +207,25 @@ class DtdoaEngine {
   std::map<std::string, DtdoaCounters> per_tag() const;
 
  private:
+  /// FNV-1a, inline: device ids are a few bytes, where std::hash's out-of-line MurmurHash
+  /// costs more than the rest of a record's routing.
   struct StringHash {
     using is_transparent = void;
-    std::size_t operator()(std::string_view s) const noexcept { return std::hash<std::string_view>{}(s); }
+    std::size_t operator()(std::string_view s) const noexcept {
+      std::uint64_t h = 14695981039346656037ull;
+      for (const char ch : s) h = (h ^ static_cast<unsigned char>(ch)) * 1099511628211ull;
+      return static_cast<std::size_t>(h);
+    }
   };
   const Site site_;
   DtdoaOptions opts_;
   std::map<std::string, DtdoaTag, std::less<>> tags_;  // ordered: flush and per_tag by id
   std::shared_ptr<DtdoaAnchorClocks> anchor_clocks_;   // shared by every tag
-  // Hash lookups for the per-record routing (map nodes do not move).
-  std::unordered_map<std::string, DtdoaTag*, StringHash, std::equal_to<>> tag_index_;
-  std::unordered_map<std::string, int, StringHash, std::equal_to<>> anchor_index_;
+  // The per-record routing by receiver id: a tag's pipeline, or null for a site anchor (map
+  // nodes do not move).
+  std::unordered_map<std::string, DtdoaTag*, StringHash, std::equal_to<>> route_;
+  std::string last_tx_;        // the sender of the last record routed ...
+  int last_tx_index_ = -1;     // ... and its site index
 };
 
 /// Throws std::invalid_argument naming the field; also checks the master exists in `site`.
