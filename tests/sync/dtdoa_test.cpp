@@ -1,4 +1,5 @@
-// The DTDoA tag pipeline (thesis 2.5) on simulated networks: noise-free fixes within 1 mm;
+// The DTDoA tag pipeline (thesis 2.5) on simulated networks: noise-free fixes unbiased to 1 mm,
+// their error the stamps' quantisation as the uncertainty model predicts;
 // the same fixes from 32-bit stamps; duplicates, stale frames, a tag clock jump and an anchor
 // reboot detected and recovered from; with 20 % packet loss and a reboot, availability >= 95 %
 // and RMSE <= 1.5 x the clean run.
@@ -11,6 +12,7 @@
 
 #include "uwb/io/scenario.hpp"
 #include "uwb/sim/simulator.hpp"
+#include "uwb/sync/dtdoa_uncertainty.hpp"
 
 namespace uwb::sync {
 namespace {
@@ -112,6 +114,52 @@ TEST(Dtdoa, NoiseFreeFixesWithinOneMillimetre) {
   EXPECT_LT(sc.rmse, 5e-3);
   EXPECT_LT(sc.worst, 15e-3);
   EXPECT_EQ(sc.counters.rejected_fixes, 0u);
+}
+
+// What the noise-free error above is: the stamps' quantisation, which the pipeline cannot
+// remove and the uncertainty model predicts. A floored 15.65 ps stamp has sigma tick / sqrt 12
+// (4.5 ps, 1.35 mm of light); propagated through the clock fits and the difference of
+// eq. (2.46) (dtdoa_difference_variance_m2), that is the sigma of every anchor's difference
+// measured here within 25 %, and each anchor's mean error is below 1 mm. No bound of 1 mm on
+// every single fix is possible with these stamps: one tick is 4.7 mm of light.
+TEST(Dtdoa, NoiseFreeErrorIsTheStampQuantisationTheModelPredicts) {
+  const std::uint64_t seed = 7;
+  SCOPED_TRACE("seed " + std::to_string(seed));
+  const sim::Scenario s = lab("ideal", 0, 6, seed);
+  const Site site = site_of(s);
+  DtdoaEngine engine(site, DtdoaOptions{});
+  std::vector<Record> out;
+  for (const Record& r : simulate(s)) engine.push(r, out);
+  engine.flush(out);
+  std::map<std::string, std::pair<double, double>> sums;  // anchor b: sum, sum of squares
+  std::map<std::string, int> count;
+  for (const Record& r : out) {
+    const auto* d = std::get_if<TdoaRecord>(&r);
+    if (!d || d->t < 1.0) continue;  // past the clock fits' 0.5 s window
+    ASSERT_EQ(d->anchor_a, "M");
+    const Vec3 p = s.devices[static_cast<std::size_t>(s.find_device(d->tag))].trajectory->position(d->t);
+    const double truth = (p - site.anchors[static_cast<std::size_t>(site.find(d->anchor_b))].p_world).norm() -
+                         (p - site.anchors[static_cast<std::size_t>(site.find("M"))].p_world).norm();
+    const double e = d->ddiff_m - truth;
+    auto& [sum, sum2] = sums[d->anchor_b];
+    sum += e;
+    sum2 += e * e;
+    ++count[d->anchor_b];
+  }
+  DtdoaEstimatorSpec spec;
+  spec.sigma_master_s = spec.sigma_anchor_s = spec.sigma_tag_s = kDwTick_s / std::sqrt(12.0);
+  ASSERT_EQ(sums.size(), 5u);
+  for (const auto& [id, m] : sums) {
+    const int n = count[id];
+    const int slot = id[1] - '0';  // A1 .. A5 send in slots 1 .. 5
+    const double mean = m.first / n, sd = std::sqrt(m.second / n - mean * mean);
+    const double model = std::sqrt(dtdoa_difference_variance_m2(spec, slot));
+    std::printf("noise-free %s: %d differences, mean %+.2f mm, sigma %.2f mm, model %.2f mm (ratio %.2f)\n",
+                id.c_str(), n, mean * 1e3, sd * 1e3, model * 1e3, sd / model);
+    EXPECT_GT(n, 3 * 250);
+    EXPECT_LT(std::abs(mean), 1e-3) << id;
+    EXPECT_NEAR(sd / model, 1.0, 0.25) << id;
+  }
 }
 
 // The same stamps truncated to the 32 bits some firmware puts on air give the same fixes.
