@@ -101,7 +101,8 @@ Run time_frames(const Site& site, const std::vector<std::pair<int, sync::DtdoaFr
   std::vector<sync::DtdoaTag> pipes;
   pipes.reserve(static_cast<std::size_t>(tags));
   const auto clocks = std::make_shared<sync::DtdoaAnchorClocks>(site.anchors.size(), o.anchor_sync);
-  for (int i = 0; i < tags; ++i) pipes.emplace_back(std::string("T").append(std::to_string(i)), site, o, clocks);
+  const auto shared_site = std::make_shared<const Site>(site);  // as DtdoaEngine shares it
+  for (int i = 0; i < tags; ++i) pipes.emplace_back(std::string("T").append(std::to_string(i)), shared_site, o, clocks);
   std::vector<Record> out;
   out.reserve(frames.size() / 8);
   const auto t0 = std::chrono::steady_clock::now();
@@ -122,7 +123,8 @@ Run time_fast(const Site& site, const std::vector<std::pair<int, sync::DtdoaFram
   pipes.reserve(static_cast<std::size_t>(tags));
   const auto clocks = shared ? std::make_shared<sync::DtdoaAnchorClocks>(site.anchors.size(), o.anchor_sync)
                              : nullptr;
-  for (int i = 0; i < tags; ++i) pipes.emplace_back(std::string("T").append(std::to_string(i)), site, o, clocks);
+  const auto shared_site = std::make_shared<const Site>(site);  // as DtdoaEngine shares it
+  for (int i = 0; i < tags; ++i) pipes.emplace_back(std::string("T").append(std::to_string(i)), shared_site, o, clocks);
   std::vector<sync::DtdoaFix> out;
   out.reserve(frames.size() / 8);
   sync::DtdoaFix fix;

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -120,6 +121,17 @@ std::uint64_t DtdoaAnchorClocks::feed(int k, const DtdoaFrame& f) {
   return resets(ck) - before;
 }
 
+namespace {
+/// The fixed-size solvers of the tags of a thread, with the tag whose options they hold (by
+/// serial number: a tag's address may be reused by a later one with other options).
+struct SolverScratch {
+  solve::FixedTdoa<3> fixed3;
+  solve::FixedTdoa<2> fixed2;
+  std::uint64_t owner = 0;
+};
+std::atomic<std::uint64_t> next_tag_serial{1};
+}  // namespace
+
 struct DtdoaTag::Impl {
   // What the tag holds of one frame of the open cycle.
   struct Heard {
@@ -129,7 +141,9 @@ struct DtdoaTag::Impl {
   };
 
   std::string id;
-  Site site;
+  std::uint64_t serial = next_tag_serial.fetch_add(1, std::memory_order_relaxed);
+  std::shared_ptr<const Site> site_owner;  // shared by the tags of one DtdoaEngine
+  const Site& site;
   DtdoaOptions o;
   int master = -1;
   std::vector<double> tof_master_ticks;  // master-anchor flight, master ticks (2.34)
@@ -156,8 +170,6 @@ struct DtdoaTag::Impl {
   std::vector<Arrival> arrivals;
   std::vector<solve::FixedTdoaObs> obs;   // the cycle's differences against its reference
   std::vector<DtdoaDifference> diffs;     // the same, as the caller sees them
-  solve::FixedTdoa<3> fixed3;
-  solve::FixedTdoa<2> fixed2;
   // The tracking filter (options track): in 3-D, or over x, y with the height known.
   std::optional<filter::FixTracker<3>> track3;
   std::optional<filter::FixTracker<2>> track2;
@@ -166,8 +178,14 @@ struct DtdoaTag::Impl {
   // The master's first-frame TX stamp of the open cycle, as an anchor relayed it.
   std::int64_t relayed_origin = 0, relayed_origin_cycle = kNoCycle;
 
-  Impl(std::string id_, const Site& s, const DtdoaOptions& opts, std::shared_ptr<DtdoaAnchorClocks> shared)
-      : id(std::move(id_)), site(s), o(opts), anchor_clocks(std::move(shared)), tag_clock(opts.tag_sync) {
+  Impl(std::string id_, std::shared_ptr<const Site> s, const DtdoaOptions& opts,
+       std::shared_ptr<DtdoaAnchorClocks> shared)
+      : id(std::move(id_)),
+        site_owner(std::move(s)),
+        site(*site_owner),
+        o(opts),
+        anchor_clocks(std::move(shared)),
+        tag_clock(opts.tag_sync) {
     validate(o, site);
     if (!o.master.empty()) {
       master = site.find(o.master);
@@ -189,8 +207,6 @@ struct DtdoaTag::Impl {
     UWB_CHECK(anchor_clocks->size() == n, "DtdoaTag: shared anchor clocks of another site");
     heard.assign(n, {});
     sigma2 = o.sigma_m / std::sqrt(2.0);
-    if (o.solver.dim == 3) fixed3.set_options(o.solver);
-    else fixed2.set_options(o.solver);
     obs.reserve(n);
     diffs.reserve(n);
     arrivals.reserve(n);
@@ -449,8 +465,17 @@ struct DtdoaTag::Impl {
       out.status = sol.status;
     };
     if (!o.general_solver && static_cast<int>(obs.size()) <= solve::kFixedTdoaCapacity) {
-      if (o.solver.dim == 3) fixed(fixed3);
-      else fixed(fixed2);
+      // The solver is scratch (loaded and solved within this call): one per thread, shared by
+      // the tags, so that a tag's own state stays small (a server holds thousands).
+      thread_local SolverScratch scratch;
+      if (scratch.owner != serial) {
+        const SolveStatus st = o.solver.dim == 3 ? scratch.fixed3.set_options(o.solver)
+                                                 : scratch.fixed2.set_options(o.solver);
+        UWB_CHECK(st == SolveStatus::kOk, "DtdoaTag: solver options validated in the constructor");
+        scratch.owner = serial;
+      }
+      if (o.solver.dim == 3) fixed(scratch.fixed3);
+      else fixed(scratch.fixed2);
       return out;
     }
     problem.anchors.clear();
@@ -512,7 +537,10 @@ struct DtdoaTag::Impl {
 
 DtdoaTag::DtdoaTag(std::string id, const Site& site, const DtdoaOptions& opts,
                    std::shared_ptr<DtdoaAnchorClocks> anchor_clocks)
-    : impl_(std::make_unique<Impl>(std::move(id), site, opts, std::move(anchor_clocks))) {}
+    : DtdoaTag(std::move(id), std::make_shared<const Site>(site), opts, std::move(anchor_clocks)) {}
+DtdoaTag::DtdoaTag(std::string id, std::shared_ptr<const Site> site, const DtdoaOptions& opts,
+                   std::shared_ptr<DtdoaAnchorClocks> anchor_clocks)
+    : impl_(std::make_unique<Impl>(std::move(id), std::move(site), opts, std::move(anchor_clocks))) {}
 DtdoaTag::~DtdoaTag() = default;
 DtdoaTag::DtdoaTag(DtdoaTag&&) noexcept = default;
 DtdoaTag& DtdoaTag::operator=(DtdoaTag&&) noexcept = default;
@@ -527,10 +555,11 @@ std::span<const DtdoaDifference> DtdoaTag::differences() const noexcept { return
 const DtdoaCounters& DtdoaTag::counters() const noexcept { return impl_->c; }
 const std::string& DtdoaTag::id() const noexcept { return impl_->id; }
 
-DtdoaEngine::DtdoaEngine(const Site& site, DtdoaOptions opts) : site_(site), opts_(std::move(opts)) {
-  validate(opts_, site_);
-  for (const Anchor& a : site_.anchors) route_.emplace(a.id, nullptr);  // what anchors hear: not ours
-  anchor_clocks_ = std::make_shared<DtdoaAnchorClocks>(site_.anchors.size(), opts_.anchor_sync);
+DtdoaEngine::DtdoaEngine(const Site& site, DtdoaOptions opts)
+    : site_(std::make_shared<const Site>(site)), opts_(std::move(opts)) {
+  validate(opts_, *site_);
+  for (const Anchor& a : site_->anchors) route_.emplace(a.id, nullptr);  // what anchors hear: not ours
+  anchor_clocks_ = std::make_shared<DtdoaAnchorClocks>(site_->anchors.size(), opts_.anchor_sync);
 }
 
 void DtdoaEngine::push(const Record& r, std::vector<Record>& out) {
@@ -545,7 +574,7 @@ void DtdoaEngine::push(const Record& r, std::vector<Record>& out) {
   // Every tag hears the same broadcast, so consecutive records mostly share their sender.
   if (rx->tx != last_tx_) {
     last_tx_ = rx->tx;
-    last_tx_index_ = site_.find(rx->tx);
+    last_tx_index_ = site_->find(rx->tx);
   }
   it->second->push(decode_frame(*rx, last_tx_index_), out);
 }

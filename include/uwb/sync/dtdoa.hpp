@@ -168,6 +168,10 @@ class DtdoaTag {
   /// or none for the tag's own.
   DtdoaTag(std::string id, const Site& site, const DtdoaOptions& opts,
            std::shared_ptr<DtdoaAnchorClocks> anchor_clocks = nullptr);
+  /// The same with the site shared (by the tags of one server: a tag then holds only its own
+  /// state, a few kB).
+  DtdoaTag(std::string id, std::shared_ptr<const Site> site, const DtdoaOptions& opts,
+           std::shared_ptr<DtdoaAnchorClocks> anchor_clocks = nullptr);
   ~DtdoaTag();
   DtdoaTag(DtdoaTag&&) noexcept;
   DtdoaTag& operator=(DtdoaTag&&) noexcept;
@@ -217,7 +221,7 @@ class DtdoaEngine {
       return static_cast<std::size_t>(h);
     }
   };
-  const Site site_;
+  std::shared_ptr<const Site> site_;  // shared with every tag
   DtdoaOptions opts_;
   std::map<std::string, DtdoaTag, std::less<>> tags_;  // ordered: flush and per_tag by id
   std::shared_ptr<DtdoaAnchorClocks> anchor_clocks_;   // shared by every tag
