@@ -162,6 +162,52 @@ TEST(Dtdoa, NoiseFreeErrorIsTheStampQuantisationTheModelPredicts) {
   }
 }
 
+// The tags of a thread share one scratch solver (dtdoa.cpp): engines with other solver options
+// (3-D; 3-D solved to a 1 nm step; 2-D with a known height) fed record by record in turn give
+// exactly the fixes each gives alone.
+TEST(Dtdoa, TagsWithOtherOptionsShareTheThreadsSolverSafely) {
+  const sim::Scenario s = lab("hanyang", 0.45e-9, 2, 12);
+  const std::vector<Record> recs = simulate(s);
+  const Site site = site_of(s);
+  std::vector<DtdoaOptions> opts(3);
+  opts[1].solver.step_tolerance_m = 1e-9;
+  opts[2].solver.dim = 2;
+  opts[2].solver.known_height_m = 1.2;
+  const auto positions = [](const std::vector<Record>& out) {
+    std::vector<Vec3> p;
+    for (const Record& r : out)
+      if (const auto* x = std::get_if<PositionRecord>(&r)) p.emplace_back(x->x, x->y, x->z);
+    return p;
+  };
+  std::vector<std::vector<Vec3>> alone;
+  for (const DtdoaOptions& o : opts) {
+    DtdoaEngine e(site, o);
+    std::vector<Record> out;
+    for (const Record& r : recs) e.push(r, out);
+    e.flush(out);
+    alone.push_back(positions(out));
+  }
+  std::vector<DtdoaEngine> engines;
+  for (const DtdoaOptions& o : opts) engines.emplace_back(site, o);
+  std::vector<std::vector<Record>> outs(opts.size());
+  for (const Record& r : recs)
+    for (std::size_t k = 0; k < engines.size(); ++k) engines[k].push(r, outs[k]);
+  for (std::size_t k = 0; k < engines.size(); ++k) {
+    engines[k].flush(outs[k]);
+    const std::vector<Vec3> both = positions(outs[k]);
+    ASSERT_GT(alone[k].size(), 200u) << k;
+    ASSERT_EQ(alone[k].size(), both.size()) << k;
+    for (std::size_t i = 0; i < both.size(); ++i) EXPECT_EQ(alone[k][i], both[i]) << k << " " << i;
+  }
+  // The 1 nm solves differ from the 0.1 mm ones (so a solver left with the other's options
+  // would show), and the 2-D fixes keep the known height.
+  double moved = 0;
+  for (std::size_t i = 0; i < std::min(alone[0].size(), alone[1].size()); ++i)
+    moved = std::max(moved, (alone[0][i] - alone[1][i]).norm());
+  EXPECT_GT(moved, 0.0);
+  for (const Vec3& p : alone[2]) EXPECT_EQ(p.z(), 1.2);
+}
+
 // The same stamps truncated to the 32 bits some firmware puts on air give the same fixes.
 TEST(Dtdoa, ThirtyTwoBitStampsGiveTheSameFixes) {
   const sim::Scenario s = lab("ideal", 0, 1, 8);
