@@ -454,8 +454,6 @@ class FixedTdoa {
     return SolveStatus::kOk;
   }
 
-  /// Levenberg-Marquardt / Newton from x (gn_impl of tdoa.cpp). Returns kOk, kMaxIterations,
-  /// kDiverged or kDegenerateGeometry; x is the last accepted iterate.
   /// Everything an iteration needs at one point, from one pass over the anchors (the hot loop
   /// of the DTDoA pipeline): N = J^T C^-1 J, g = J^T C^-1 r, the whitened cost and
   /// sum_k r_k / s_k^2, and per anchor what Newton's curvature needs (hessian()): the unit
@@ -574,6 +572,8 @@ class FixedTdoa {
     double cost = 0;
   };
 
+  /// Levenberg-Marquardt / Newton from x (gn_impl of tdoa.cpp). Returns kOk, kMaxIterations,
+  /// kDiverged or kDegenerateGeometry; x is the last accepted iterate.
   SolveStatus gn_impl(VecD& x, int& iterations, LastIterate* last = nullptr) const {
     // The model at the iterate and at the trial point; an accepted step flips `cur`.
     Point pts[2];
