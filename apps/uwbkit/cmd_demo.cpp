@@ -247,15 +247,7 @@ int run_demo(const DemoArgs& a) {
     }
   });
   Progress progress("demo: simulate + DTDoA", static_cast<std::size_t>(s.duration_s * 1000));
-  uwb::sim::RunOptions run;
-  run.seed = a.seed;
-  if (!a.quiet) run.progress = [&](double t) { progress.update(static_cast<std::size_t>(t * 1000)); };
-  uwb::sim::SimStats st;
-  try {
-    st = uwb::sim::simulate(s, sink, run);
-  } catch (const std::invalid_argument& e) {
-    throw uwb::io::InputError(a.scenario, 0, "", e.what()).with_kind("inconsistent");
-  }
+  const uwb::sim::SimStats st = simulate_scenario(s, sink, a.seed, a.quiet ? nullptr : &progress, a.scenario);
   engine.flush(out);
   take(out);
   progress.finish();

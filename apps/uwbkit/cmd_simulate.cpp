@@ -52,17 +52,8 @@ int run_simulate(const SimulateArgs& a) {
 
   const std::size_t total_ms = static_cast<std::size_t>(s.duration_s * 1000);
   Progress progress("simulate", total_ms);
-  uwb::sim::RunOptions opt;
-  opt.seed = a.seed;
-  if (!a.quiet) opt.progress = [&](double t) { progress.update(static_cast<std::size_t>(t * 1000)); };
   const auto t0 = std::chrono::steady_clock::now();
-  uwb::sim::SimStats st;
-  try {
-    st = uwb::sim::simulate(s, sink, opt);
-  } catch (const std::invalid_argument& e) {
-    // A scenario that reads well but cannot run (a slot shorter than its frames): name the file.
-    throw uwb::io::InputError(a.scenario, 0, "", e.what()).with_kind("inconsistent");
-  }
+  const uwb::sim::SimStats st = simulate_scenario(s, sink, a.seed, a.quiet ? nullptr : &progress, a.scenario);
   writer.close();
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   progress.finish();

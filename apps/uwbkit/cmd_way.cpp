@@ -237,16 +237,7 @@ int run_way(const WayArgs& a) {
     if (const auto* rr = std::get_if<uwb::RangeRecord>(&r)) c.add(*rr);
   });
   Progress progress("way", static_cast<std::size_t>(s.duration_s * 1000));
-  uwb::sim::RunOptions opt;
-  opt.seed = a.seed;
-  if (!a.quiet)
-    opt.progress = [&](double t) { progress.update(static_cast<std::size_t>(t * 1000)); };
-  uwb::sim::SimStats st;
-  try {
-    st = uwb::sim::simulate(s, sink, opt);
-  } catch (const std::invalid_argument& e) {
-    throw uwb::io::InputError(a.scenario, 0, "", e.what()).with_kind("inconsistent");
-  }
+  const uwb::sim::SimStats st = simulate_scenario(s, sink, a.seed, a.quiet ? nullptr : &progress, a.scenario);
   writer.close();
   if (!a.quiet) progress.finish();
 

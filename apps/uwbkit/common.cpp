@@ -112,4 +112,17 @@ void run_gnuplot(const std::string& script, const std::string& what) {
     throw std::runtime_error(what + ": gnuplot failed (install Debian package gnuplot-nox): " + output);
 }
 
+uwb::sim::SimStats simulate_scenario(const uwb::sim::Scenario& s, uwb::sim::Sink& sink,
+                                     std::optional<std::uint64_t> seed, Progress* progress,
+                                     const std::string& scenario_path) {
+  uwb::sim::RunOptions opt;
+  opt.seed = seed;
+  if (progress) opt.progress = [progress](double t) { progress->update(static_cast<std::size_t>(t * 1000)); };
+  try {
+    return uwb::sim::simulate(s, sink, opt);
+  } catch (const std::invalid_argument& e) {
+    throw uwb::io::InputError(scenario_path, 0, "", e.what()).with_kind("inconsistent");
+  }
+}
+
 }  // namespace uwbkit

@@ -19,6 +19,7 @@
 #include "uwb/core/records.hpp"
 #include "uwb/io/csv.hpp"
 #include "uwb/io/error.hpp"
+#include "uwb/sim/simulator.hpp"
 
 namespace uwbkit {
 
@@ -99,5 +100,13 @@ class Progress {
   std::chrono::steady_clock::time_point start_, last_;
   bool shown_ = false;
 };
+
+/// uwb::sim::simulate the way every command runs it: with the --seed override if any,
+/// reporting its progress (sim seconds) on `progress` unless null, and a scenario that reads
+/// well but cannot run (a slot shorter than its frames) thrown as an InputError of kind
+/// "inconsistent" naming `scenario_path`.
+uwb::sim::SimStats simulate_scenario(const uwb::sim::Scenario& s, uwb::sim::Sink& sink,
+                                     std::optional<std::uint64_t> seed, Progress* progress,
+                                     const std::string& scenario_path);
 
 }  // namespace uwbkit
