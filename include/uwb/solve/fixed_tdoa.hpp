@@ -82,7 +82,6 @@ class FixedTdoa {
   using VecD = Eigen::Matrix<double, Dim, 1>;
   using MatD = Eigen::Matrix<double, Dim, Dim>;
   using VecN = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, MaxPairs, 1>;
-  using JacN = Eigen::Matrix<double, Eigen::Dynamic, Dim, Eigen::RowMajor, MaxPairs, Dim>;
   using AnchorN = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor, MaxPairs, 3>;
   using Solution = FixedSolution<Dim>;
 
@@ -296,64 +295,11 @@ class FixedTdoa {
     return SolveStatus::kOk;
   }
 
-  /// x^T C^-1 y (Sherman-Morrison, see the file comment).
-  double quad(const VecN& x, const VecN& y) const {
-    double s = 0, wx = 0, wy = 0;
-    for (int k = 0; k < m_; ++k) {
-      s += winv_(k) * x(k) * y(k);
-      wx += winv_(k) * x(k);
-      wy += winv_(k) * y(k);
-    }
-    return s - c_ * wx * wy;
-  }
-
-  /// r = measured - predicted at x (delta space); J (optional) = d predicted / d x.
-  void evaluate(const VecD& x, VecN& r, JacN* J) const {
-    const Vec3 p = to_world(x);
-    const Vec3 dr = p - ref_;
-    const double rr = dr.norm();
-    const Vec3 ur = rr > 0 ? Vec3(dr / rr) : Vec3::Zero();
-    r.resize(m_);
-    if (J) J->resize(m_, Dim);
-    for (int k = 0; k < m_; ++k) {
-      const Vec3 d = p - a_.row(k).transpose();
-      const double rk = d.norm();
-      r(k) = delta_(k) - (rk - rr);
-      if (J) {
-        const double inv = rk > 0 ? 1.0 / rk : 0.0;
-        J->row(k) = (d * inv - ur).template head<Dim>().transpose();
-      }
-    }
-  }
-
+  /// The whitened cost r^T C^-1 r at x (evaluate_point's).
   double cost_at(const VecD& x) const {
-    VecN r;
-    evaluate(x, r, nullptr);
-    return quad(r, r);
-  }
-
-  /// N = J^T C^-1 J and g = J^T C^-1 r (lower triangle accumulated, then mirrored).
-  void normal(const JacN& J, const VecN& r, MatD& N, VecD& g) const {
-    N.setZero();
-    g.setZero();
-    VecD wj = VecD::Zero();
-    double wr = 0;
-    for (int k = 0; k < m_; ++k) {
-      const double w = winv_(k), rk = r(k);
-      double jk[Dim];
-      for (int i = 0; i < Dim; ++i) jk[i] = J(k, i);
-      for (int i = 0; i < Dim; ++i) {
-        const double wji = w * jk[i];
-        for (int j = 0; j <= i; ++j) N(i, j) += wji * jk[j];
-        g(i) += wji * rk;
-        wj(i) += wji;
-      }
-      wr += w * rk;
-    }
-    for (int i = 0; i < Dim; ++i) {
-      for (int j = 0; j <= i; ++j) N(j, i) = N(i, j) -= c_ * wj(i) * wj(j);
-      g(i) -= c_ * wr * wj(i);
-    }
+    Point pt;
+    evaluate_point(x, pt);
+    return pt.cost;
   }
 
   /// The closed form (file comment; linear_impl of tdoa.cpp). On kOk, x holds the estimate.
@@ -382,12 +328,10 @@ class FixedTdoa {
     const VecD aref = ref_.template head<Dim>();
     double best_cost = std::numeric_limits<double>::infinity();
     VecD best = x;
-    VecN rbuf(m_);
     const auto consider = [&](const VecD& q) {
       const VecD xc = q + aref;
       if (!detail::all_finite(xc)) return;
-      evaluate(xc, rbuf, nullptr);
-      const double c = quad(rbuf, rbuf);
+      const double c = cost_at(xc);
       if (c < best_cost) {
         best_cost = c;
         best = xc;
@@ -651,12 +595,10 @@ class FixedTdoa {
         N = last->N;
         cost = last->cost;
       } else {
-        VecN r;
-        JacN J;
-        evaluate(x, r, &J);
-        VecD g;
-        normal(J, r, N, g);
-        cost = quad(r, r);
+        Point pt;
+        evaluate_point(x, pt);
+        N = pt.N;
+        cost = pt.cost;
       }
       // cov = N^-1 by Cholesky; the geometry is degenerate when N is not positive definite or
       // its reciprocal 1-norm condition, exact at this size, is below the option's bound.
