@@ -23,7 +23,7 @@ struct NameSink {
     if (!csv) return add("cov", true);
     for (auto c : kCovColumns) add(c, true);
   }
-  void payload(const std::map<std::string, double, std::less<>>&) {}
+  void payload(const RxPayload&) {}
 };
 
 template <std::size_t... I>

@@ -178,7 +178,7 @@ class CsvSource {
     return c;
   }
   std::string cov_field(int i) const { return std::string(detail::kCovColumns[static_cast<std::size_t>(i)]); }
-  void payload(std::map<std::string, double, std::less<>>& out) const {
+  void payload(RxPayload& out) const {
     for (std::size_t col : h_.payload)
       if (!cells_[col].empty()) out.emplace(h_.names[col], as_num(h_.names[col], cells_[col]));
   }
@@ -258,7 +258,7 @@ struct CsvRowSink {
   void cov(const CovUpper& c) {
     for (int i = 0; i < 6; ++i) num(detail::kCovColumns[static_cast<std::size_t>(i)], c(i));
   }
-  void payload(const std::map<std::string, double, std::less<>>& p) {
+  void payload(const RxPayload& p) {
     std::size_t used = 0;
     for (const auto& k : keys) {
       const auto it = p.find(k);

@@ -68,7 +68,7 @@ class JsonSource {
   std::optional<std::vector<double>> opt_arr(std::string_view f) const;
   CovUpper cov() const;
   std::string cov_field(int i) const { return "cov[" + std::to_string(i) + "]"; }
-  void payload(std::map<std::string, double, std::less<>>& out) const;
+  void payload(RxPayload& out) const;
 
  private:
   const json* opt(std::string_view f) const;

@@ -238,7 +238,7 @@ CovUpper JsonSource::cov() const {
   return c;
 }
 
-void JsonSource::payload(std::map<std::string, double, std::less<>>& out) const {
+void JsonSource::payload(RxPayload& out) const {
   for (auto it = obj_.begin(); it != obj_.end(); ++it) {
     const std::string& k = it.key();
     if (k == "type" || is_field(kRxIndex, k, false)) continue;

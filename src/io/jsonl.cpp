@@ -59,7 +59,7 @@ struct JsonSink {
     out += ']';
   }
   void cov(const CovUpper& c) { arr("cov", std::span<const double>(c.data(), 6), true); }
-  void payload(const std::map<std::string, double, std::less<>>& p) {
+  void payload(const RxPayload& p) {
     for (const auto& [k, v] : p) {
       if (k == "type" || detail::is_field(detail::kRxIndex, k, false))
         throw std::invalid_argument("rx payload key \"" + k + "\" is a field name");

@@ -108,8 +108,8 @@ TEST(Csv, RxExtraColumnsArePayloadAndEmptyCellsAbsent) {
   ASSERT_EQ(recs.size(), 2u);
   const auto& a = std::get<RxRecord>(recs[0]);
   const auto& b = std::get<RxRecord>(recs[1]);
-  EXPECT_EQ(a.payload, (std::map<std::string, double, std::less<>>{{"m_tx", 5.5}}));
-  EXPECT_EQ(b.payload, (std::map<std::string, double, std::less<>>{{"m_rx", 7}}));
+  EXPECT_EQ(a.payload, (RxPayload{{"m_tx", 5.5}}));
+  EXPECT_EQ(b.payload, (RxPayload{{"m_rx", 7}}));
   // A writer with the columns fixed up front writes both; one without rejects a new key.
   std::stringstream ss;
   CsvWriter w(ss, "rx", {"m_rx", "m_tx"});

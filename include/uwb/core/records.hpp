@@ -9,13 +9,13 @@
 
 #include <array>
 #include <cstdint>
-#include <map>
 #include <optional>
 #include <string>
 #include <string_view>
 #include <variant>
 #include <vector>
 
+#include "uwb/core/rx_payload.hpp"
 #include "uwb/core/types.hpp"
 
 namespace uwb {
@@ -54,7 +54,7 @@ struct RxRecord {
   std::int64_t seq = 0;
   std::int64_t tx_ticks = 0;
   std::int64_t rx_ticks = 0;
-  std::map<std::string, double, std::less<>> payload;
+  RxPayload payload;
 };
 
 /// A range difference: ddiff_m = d(tag, anchor_b) - d(tag, anchor_a).
