@@ -67,6 +67,8 @@ inline constexpr double kTdoaMinWeightRange_m = 1e-3;
 inline constexpr double kTdoaDiagonalFloor = 1e-9;
 /// Damping beyond which no descent direction is left: the iterate is a minimum to rounding.
 inline constexpr double kTdoaMaxLambda = 1e12;
+/// The shortest fraction of a rejected step the line search of gn_impl tries.
+inline constexpr double kTdoaBacktrackMin = 0.1;
 /// Relative rounding of the whitened cost (about the residuals' rounding times their count).
 inline constexpr double kTdoaCostRounding = 64 * std::numeric_limits<double>::epsilon();
 /// Chan's weight refresh passes of the closed form (solve_tdoa_linear).
@@ -565,6 +567,23 @@ class FixedTdoa {
           cost = cost_n;
           lambda = std::max(lambda / 3.0, 1e-15);
           nu = 2.0;
+          if ((to_world(x) - centroid_).squaredNorm() > max_d2) return SolveStatus::kDiverged;
+          break;
+        }
+        if (iterations >= max_iterations_) return SolveStatus::kMaxIterations;
+        // The step overshot. Along it the cost is close to a parabola through f(0) = cost,
+        // f'(0) = -2 g.dx and f(1) = cost_n: try its minimum (one evaluation, no factorisation)
+        // before raising the damping, which from lambda0 needs several rejected steps to
+        // shorten the step at all (see detail::kTdoaBacktrackMin).
+        const double s = dx.dot(g);
+        const double a = std::max(detail::kTdoaBacktrackMin, s / (cost_n - cost + 2.0 * s));
+        xn = x + a * dx;
+        ++iterations;
+        evaluate_point(xn, trial);
+        if (trial.cost < cost) {
+          x = xn;
+          cur = 1 - cur;
+          cost = trial.cost;
           if ((to_world(x) - centroid_).squaredNorm() > max_d2) return SolveStatus::kDiverged;
           break;
         }
