@@ -7,7 +7,7 @@
 // the room, hanyang channel, 0.45 ns jitter.
 //
 //   uwb_dtdoa_rate [--tags N] [--seconds S] [--seed N] [--height] [--rounds N] [--profile ROUNDS]
-//                  [--profile-records] [--step-tol M]
+//                  [--profile-records] [--step-tol M] [--lambda0 L]
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -31,6 +31,7 @@ struct Args {
   int profile_rounds = 0;  // > 0: only the decoded-frames path, this many times (for perf)
   bool profile_records = false;  // with --profile: the records path instead
   double step_tol_m = 0;   // > 0: the solver's step tolerance instead of DtdoaOptions' default
+  double lambda0 = 0;      // > 0: the solver's initial LM damping instead of the default
 };
 
 Args parse(int argc, char** argv) {
@@ -52,8 +53,9 @@ Args parse(int argc, char** argv) {
     else if (k == "--profile-records") a.profile_records = true;
     else if (k == "--rounds") a.rounds = std::max(1, std::atoi(next()));
     else if (k == "--step-tol") a.step_tol_m = std::atof(next());
+    else if (k == "--lambda0") a.lambda0 = std::atof(next());
     else {
-      std::fprintf(stderr, "usage: uwb_dtdoa_rate [--tags N] [--seconds S] [--seed N] [--height] [--rounds N] [--profile ROUNDS [--profile-records]] [--step-tol M]\n");
+      std::fprintf(stderr, "usage: uwb_dtdoa_rate [--tags N] [--seconds S] [--seed N] [--height] [--rounds N] [--profile ROUNDS [--profile-records]] [--step-tol M] [--lambda0 L]\n");
       std::exit(k == "--help" || k == "-h" ? 0 : 2);
     }
   }
@@ -190,6 +192,7 @@ int main(int argc, char** argv) {
               a.height ? ", known height 1.2 m (2-D)" : ", 3-D");
   sync::DtdoaOptions o;
   if (a.step_tol_m > 0) o.solver.step_tolerance_m = a.step_tol_m;
+  if (a.lambda0 > 0) o.solver.lm_initial_lambda = a.lambda0;
   if (a.height) {
     o.solver.dim = 2;
     o.solver.known_height_m = z;
@@ -235,6 +238,13 @@ int main(int argc, char** argv) {
   std::printf("  fast path (frames -> fixes):  %zu fixes in %.3f s = %.0f fixes/s (%.2f us/fix, %.2f solver iterations/fix, %llu rejected)\n",
               fast.fixes, fast.seconds, fast.fixes / fast.seconds, 1e6 * fast.seconds / fast.fixes,
               fast.iterations / static_cast<double>(fast.fixes), static_cast<unsigned long long>(fast.rejected));
+  {
+    std::map<int, int> hist;
+    for (const sync::DtdoaFix& x : fast.fixes_out) ++hist[x.iterations];
+    std::printf("  iterations per fix:");
+    for (const auto& [k, v] : hist) std::printf(" %d:%d", k, v);
+    std::printf("\n");
+  }
   std::printf("  fast path, fits per tag:      %zu fixes in %.3f s = %.0f fixes/s (%.2f us/fix)\n",
               own.fixes, own.seconds, own.fixes / own.seconds, 1e6 * own.seconds / own.fixes);
   std::printf("  frames -> position records:   %zu fixes in %.3f s = %.0f fixes/s (%.2f us/fix)\n",
