@@ -1,8 +1,9 @@
-// The DTDoA tag pipeline's speed (issue: >= 1,000,000 fixes per second per core), five ways in
+// The DTDoA tag pipeline's speed (issue: >= 1,000,000 fixes per second per core), six ways in
 // the same run: the fast path (decoded frames -> DtdoaTag -> DtdoaFix values), with the anchor
 // clock fits shared by the tags (as DtdoaEngine does) and per tag; decoded frames
-// -> position records; rx records in memory -> uwb::sync::DtdoaEngine -> position records; and
-// that on the general (dynamic-size) TDoA solver. The records come from the simulator:
+// -> position records; rx records in memory -> each tag's DtdoaTag -> position records; the
+// same records through uwb::sync::DtdoaEngine (routed by receiver id), and that on the
+// general (dynamic-size) TDoA solver. The records come from the simulator:
 // the thesis lab (master + 5 anchors, 3 ms slots, 1.1 ms pair gap), static tags spread over
 // the room, hanyang channel, 0.45 ns jitter.
 //
@@ -116,6 +117,29 @@ Run time_frames(const Site& site, const std::vector<std::pair<int, sync::DtdoaFr
   return run;
 }
 
+// rx records pushed straight to their tag's DtdoaTag::push(RxRecord, out), as a tag's own
+// firmware takes what its radio hears: the records path without DtdoaEngine's routing by
+// receiver id (the receiver of each record is looked up beforehand, as for the frames).
+Run time_tag_records(const Site& site, const std::vector<Record>& recs, const std::vector<int>& rx_tag,
+                     int tags, sync::DtdoaOptions o) {
+  o.emit_tdoa = false;
+  std::vector<sync::DtdoaTag> pipes;
+  pipes.reserve(static_cast<std::size_t>(tags));
+  const auto clocks = std::make_shared<sync::DtdoaAnchorClocks>(site.anchors.size(), o.anchor_sync);
+  const auto shared_site = std::make_shared<const Site>(site);
+  for (int i = 0; i < tags; ++i) pipes.emplace_back(std::string("T").append(std::to_string(i)), shared_site, o, clocks);
+  std::vector<Record> out;
+  out.reserve(recs.size() / 8);
+  const auto t0 = std::chrono::steady_clock::now();
+  for (std::size_t i = 0; i < recs.size(); ++i)
+    pipes[static_cast<std::size_t>(rx_tag[i])].push(*std::get_if<RxRecord>(&recs[i]), out);
+  for (auto& p : pipes) p.flush(out);
+  Run run;
+  run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  run.fixes = out.size();
+  return run;
+}
+
 // The fast path: decoded frames in, DtdoaFix values out (no records, nothing allocated). With
 // `shared`, the tags share one set of anchor-master clock fits, as DtdoaEngine's do; without,
 // each tag fits every anchor itself, as a tag's own firmware would.
@@ -200,10 +224,13 @@ int main(int argc, char** argv) {
   sync::DtdoaOptions general = o;
   general.general_solver = true;
   std::vector<std::pair<int, sync::DtdoaFrame>> frames;
+  std::vector<int> rx_tag;
   frames.reserve(recs.size());
+  rx_tag.reserve(recs.size());
   for (const Record& r : recs) {
     const auto& x = std::get<RxRecord>(r);
-    frames.emplace_back(std::atoi(x.rx.c_str() + 1), sync::decode_frame(x, site));
+    rx_tag.push_back(std::atoi(x.rx.c_str() + 1));
+    frames.emplace_back(rx_tag.back(), sync::decode_frame(x, site));
   }
   if (a.profile_rounds > 0) {
     double secs = 0;
@@ -219,7 +246,7 @@ int main(int argc, char** argv) {
   }
   // Interleaved rounds (the first a warm-up); each path's best round is reported, which on a
   // shared machine is the one least disturbed by other work.
-  Run fixed, gen, fr, fast, own;
+  Run fixed, gen, fr, fast, own, tr;
   const auto best = [](Run& b, const Run& r) {
     if (b.fixes == 0 || r.seconds < b.seconds) b = r;
   };
@@ -227,7 +254,9 @@ int main(int argc, char** argv) {
     const Run f1 = time_pipeline(site, recs, o), g1 = time_pipeline(site, recs, general);
     const Run r1 = time_frames(site, frames, a.tags, o), q1 = time_fast(site, frames, a.tags, o, true);
     const Run w1 = time_fast(site, frames, a.tags, o, false);
+    const Run t1 = time_tag_records(site, recs, rx_tag, a.tags, o);
     if (round == 0) continue;
+    best(tr, t1);
     best(fixed, f1);
     best(gen, g1);
     best(fr, r1);
@@ -249,6 +278,8 @@ int main(int argc, char** argv) {
               own.fixes, own.seconds, own.fixes / own.seconds, 1e6 * own.seconds / own.fixes);
   std::printf("  frames -> position records:   %zu fixes in %.3f s = %.0f fixes/s (%.2f us/fix)\n",
               fr.fixes, fr.seconds, fr.fixes / fr.seconds, 1e6 * fr.seconds / fr.fixes);
+  std::printf("  records -> DtdoaTag (no routing): %zu fixes in %.3f s = %.0f fixes/s (%.2f us/fix)\n",
+              tr.fixes, tr.seconds, tr.fixes / tr.seconds, 1e6 * tr.seconds / tr.fixes);
   std::printf("  records, fixed-size solver:   %zu fixes in %.3f s = %.0f fixes/s (%.2f us/fix)\n",
               fixed.fixes, fixed.seconds, fixed.fixes / fixed.seconds, 1e6 * fixed.seconds / fixed.fixes);
   std::printf("  records, general solver:      %zu fixes in %.3f s = %.0f fixes/s (%.2f us/fix)\n",
@@ -273,8 +304,9 @@ int main(int argc, char** argv) {
                 o.solver.step_tolerance_m, fast.fixes, t.fixes, dp.size(), p9999, dp.empty() ? 0.0 : dp.back(), over_mm,
                 fast.iterations / static_cast<double>(fast.fixes), t.iterations / static_cast<double>(t.fixes));
   }
-  std::printf("  ratios: records fixed / general %.2fx; fast path / records %.2fx; fast path / frames -> records %.2fx; shared fits / per-tag fits %.2fx\n",
-              gen.seconds / fixed.seconds, fixed.seconds / fast.seconds, fr.seconds / fast.seconds,
-              own.seconds / fast.seconds);
+  std::printf("  ratios: records fixed / general %.2fx; fast path / records %.2fx; fast path / records -> DtdoaTag %.2fx; "
+              "fast path / frames -> records %.2fx; shared fits / per-tag fits %.2fx\n",
+              gen.seconds / fixed.seconds, fixed.seconds / fast.seconds, tr.seconds / fast.seconds,
+              fr.seconds / fast.seconds, own.seconds / fast.seconds);
   return 0;
 }
