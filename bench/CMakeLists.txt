@@ -24,7 +24,8 @@ uwb_target_defaults(uwb_tdoa_rate)
 
 # The DTDoA tag pipeline: rx records in, fixes out, on the fixed and the general TDoA solver.
 add_executable(uwb_dtdoa_rate dtdoa_rate.cpp)
-target_link_libraries(uwb_dtdoa_rate PRIVATE uwb::sync uwb::sim)
+find_package(Threads REQUIRED)
+target_link_libraries(uwb_dtdoa_rate PRIVATE uwb::sync uwb::sim Threads::Threads)
 uwb_target_defaults(uwb_dtdoa_rate)
 
 # EKF scalar range updates: uwb::filter against a C-style re-implementation of the Crazyflie

@@ -1,9 +1,9 @@
-// The DTDoA tag pipeline's speed (issue: >= 1,000,000 fixes per second per core), six ways in
+// The DTDoA tag pipeline's speed (issue: >= 1,000,000 fixes per second per core), seven ways in
 // the same run: the fast path (decoded frames -> DtdoaTag -> DtdoaFix values), with the anchor
 // clock fits shared by the tags (as DtdoaEngine does) and per tag; decoded frames
 // -> position records; rx records in memory -> each tag's DtdoaTag -> position records; the
 // same records through uwb::sync::DtdoaEngine (routed by receiver id), and that on the
-// general (dynamic-size) TDoA solver. The records come from the simulator:
+// general (dynamic-size) TDoA solver; and the engine on two threads, the tags split in two. The records come from the simulator:
 // the thesis lab (master + 5 anchors, 3 ms slots, 1.1 ms pair gap), static tags spread over
 // the room, hanyang channel, 0.45 ns jitter.
 //
@@ -15,6 +15,7 @@
 #include <cstdlib>
 #include <map>
 #include <string>
+#include <thread>
 
 #include "uwb/sim/simulator.hpp"
 #include "uwb/sync/dtdoa.hpp"
@@ -140,6 +141,31 @@ Run time_tag_records(const Site& site, const std::vector<Record>& recs, const st
   return run;
 }
 
+// The records path on `shards` threads at once: the tags split by index over that many
+// DtdoaEngines (each with its own anchor clock fits, as separate server processes would
+// have), each fed its share of the records. The wall time of the whole, so the rate is the
+// machine's, not one core's.
+Run time_sharded(const Site& site, const std::vector<std::vector<Record>>& shards, sync::DtdoaOptions o) {
+  o.emit_tdoa = false;
+  std::vector<std::size_t> fixes(shards.size(), 0);
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<std::thread> workers;
+  for (std::size_t w = 0; w < shards.size(); ++w)
+    workers.emplace_back([&, w] {
+      sync::DtdoaEngine engine(site, o);
+      std::vector<Record> out;
+      out.reserve(shards[w].size() / 8);
+      for (const Record& r : shards[w]) engine.push(r, out);
+      engine.flush(out);
+      fixes[w] = out.size();
+    });
+  for (std::thread& t : workers) t.join();
+  Run run;
+  run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  for (const std::size_t f : fixes) run.fixes += f;
+  return run;
+}
+
 // The fast path: decoded frames in, DtdoaFix values out (no records, nothing allocated). With
 // `shared`, the tags share one set of anchor-master clock fits, as DtdoaEngine's do; without,
 // each tag fits every anchor itself, as a tag's own firmware would.
@@ -232,6 +258,9 @@ int main(int argc, char** argv) {
     rx_tag.push_back(std::atoi(x.rx.c_str() + 1));
     frames.emplace_back(rx_tag.back(), sync::decode_frame(x, site));
   }
+  // Two shards (this machine has 2 cores): even and odd tags.
+  std::vector<std::vector<Record>> shards(2);
+  for (std::size_t i = 0; i < recs.size(); ++i) shards[static_cast<std::size_t>(rx_tag[i] % 2)].push_back(recs[i]);
   if (a.profile_rounds > 0) {
     double secs = 0;
     std::size_t fixes = 0;
@@ -246,7 +275,7 @@ int main(int argc, char** argv) {
   }
   // Interleaved rounds (the first a warm-up); each path's best round is reported, which on a
   // shared machine is the one least disturbed by other work.
-  Run fixed, gen, fr, fast, own, tr;
+  Run fixed, gen, fr, fast, own, tr, sh;
   const auto best = [](Run& b, const Run& r) {
     if (b.fixes == 0 || r.seconds < b.seconds) b = r;
   };
@@ -255,8 +284,10 @@ int main(int argc, char** argv) {
     const Run r1 = time_frames(site, frames, a.tags, o), q1 = time_fast(site, frames, a.tags, o, true);
     const Run w1 = time_fast(site, frames, a.tags, o, false);
     const Run t1 = time_tag_records(site, recs, rx_tag, a.tags, o);
+    const Run s1 = time_sharded(site, shards, o);
     if (round == 0) continue;
     best(tr, t1);
+    best(sh, s1);
     best(fixed, f1);
     best(gen, g1);
     best(fr, r1);
@@ -282,6 +313,8 @@ int main(int argc, char** argv) {
               tr.fixes, tr.seconds, tr.fixes / tr.seconds, 1e6 * tr.seconds / tr.fixes);
   std::printf("  records, fixed-size solver:   %zu fixes in %.3f s = %.0f fixes/s (%.2f us/fix)\n",
               fixed.fixes, fixed.seconds, fixed.fixes / fixed.seconds, 1e6 * fixed.seconds / fixed.fixes);
+  std::printf("  records, 2 engines on 2 threads: %zu fixes in %.3f s = %.0f fixes/s for the machine (%.2f x one engine)\n",
+              sh.fixes, sh.seconds, sh.fixes / sh.seconds, fixed.seconds / sh.seconds);
   std::printf("  records, general solver:      %zu fixes in %.3f s = %.0f fixes/s (%.2f us/fix)\n",
               gen.fixes, gen.seconds, gen.fixes / gen.seconds, 1e6 * gen.seconds / gen.fixes);
   // What the step tolerance costs in accuracy: the same fixes solved to a 1 nm step.
