@@ -3,7 +3,8 @@
 // height; tag inside and far outside the hull; noise-free and noisy; equal and per-anchor
 // sigma; reference as a or as b of the pairs), the degenerate and invalid cases with the same
 // statuses, the DTDoA-native load equal to the TdoaProblem one, the routing of solve_tdoa, and
-// zero heap allocations per fixed solve.
+// zero heap allocations per fixed solve; and warm starts near the solution (as DTDoA makes
+// them) that converge in few iterations to the minimum a 1 nm step finds.
 #include "uwb/solve/fixed_tdoa.hpp"
 
 #include <gtest/gtest.h>
@@ -290,6 +291,48 @@ TEST(FixedTdoa, DtdoaLoadEqualsProblemLoad) {
   std::vector<FixedTdoaObs> five(5, FixedTdoaObs{Vec3(1, 2, 3), 0.5, 0.1});
   EXPECT_EQ(tiny.load(kLab[0], 0.1, five, Options{}), SolveStatus::kInvalidInput);  // over capacity
   EXPECT_EQ(tiny.load(kLab[0], -1.0, std::span(five).first(3), Options{}), SolveStatus::kInvalidInput);
+}
+
+// A DTDoA tag starts each solve from its last fix, one fix-noise from the new solution. A
+// Newton step that overshoots there is cut back by the line search of gn_impl (the minimum of
+// the parabola along it) rather than by raising the damping from 1e-3 several times over:
+// few solves should run long, and every one should end where a solve to a 1 nm step ends.
+// Without the line search 272 of these 3000 3-D solves took 8 or more iterations (9 %), with
+// it 87 (3 %); 81 and 18 in 2-D.
+TEST(FixedTdoa, WarmStartsOneFixNoiseAwayConvergeQuicklyAndToTheTightMinimum) {
+  const unsigned seed = 20261221;
+  std::printf("[ seed     ] %u\n", seed);
+  RecordProperty("seed", std::to_string(seed));
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> ux(0.5, 11.5), uy(0.5, 8.5), uz(0.8, 2.0);
+  std::normal_distribution<double> n01(0, 1);
+  constexpr int kTags = 3000;
+  constexpr double kToaSigma_m = 0.1, kStartSigma_m = 0.3;
+  for (Mode m : {Mode::k3d, Mode::kKnownHeight}) {
+    Options loose = options(m), tight = options(m);
+    loose.step_tolerance_m = 1e-4;  // DtdoaOptions' solver step
+    int solved = 0, long_solves = 0;
+    double iterations = 0, max_dp = 0;
+    for (int t = 0; t < kTags; ++t) {
+      const Vec3 truth(ux(rng), uy(rng), uz(rng));
+      std::vector<double> noise;
+      for (std::size_t i = 0; i < kLab.size(); ++i) noise.push_back(kToaSigma_m * n01(rng));
+      const TdoaProblem pb = make(kLab, truth, m, 0, true, noise, std::vector<double>(kLab.size(), kToaSigma_m));
+      Vec3 start = expected(truth, m) + kStartSigma_m * Vec3(n01(rng), n01(rng), n01(rng));
+      if (m == Mode::kKnownHeight) start.z() = kHeight_m;
+      const Result a = solve_tdoa(pb, loose, &start), b = solve_tdoa(pb, tight, &start);
+      if (a.status != SolveStatus::kOk || b.status != SolveStatus::kOk) continue;
+      ++solved;
+      iterations += a.iterations;
+      long_solves += a.iterations >= 8;
+      max_dp = std::max(max_dp, (a.p_world - b.p_world).norm());
+    }
+    std::printf("[ warm     ] %s: %d / %d ok, %.2f iterations per solve, %d with 8 or more, max |dp| to the 1 nm "
+                "solve %.2e m\n", name(m), solved, kTags, iterations / solved, long_solves, max_dp);
+    EXPECT_GE(solved, kTags * 99 / 100) << name(m);
+    EXPECT_LE(long_solves, kTags * 5 / 100) << name(m);
+    EXPECT_LT(max_dp, 1e-3) << name(m);
+  }
 }
 
 TEST(FixedTdoa, ZeroAllocationsPerSolve) {
