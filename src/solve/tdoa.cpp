@@ -356,7 +356,11 @@ SolveStatus gn_impl(const Prepared& pr, const TdoaProblem& prob, const Options& 
         Hn -= coef(i) * Hi.topLeftCorner(n, n);
       }
     }
-    newton.compute(Hn);
+    // Newton where the damped Hessian is positive definite (as FixedTdoa decides it, with the
+    // factorisation its first trial uses), else Gauss-Newton.
+    Ad = Hn;
+    Ad.diagonal() += lambda * diag;
+    newton.compute(Ad);
     const MatX& base = (newton.info() == Eigen::Success && Hn.allFinite()) ? Hn : N;
     for (;;) {  // inner loop: raise the damping until the step lowers the cost
       Ad = base;

@@ -538,16 +538,25 @@ class FixedTdoa {
       const double dmax = N.diagonal().maxCoeff();
       if (!(dmax > 0) || !std::isfinite(dmax)) return SolveStatus::kDegenerateGeometry;
       diag = N.diagonal().cwiseMax(detail::kTdoaDiagonalFloor * dmax);
-      // Newton's Hessian (evaluate_point) where it is positive definite, else Gauss-Newton's N.
-      const bool newton = detail::all_finite(Hn) && detail::cholesky(Hn, L);
+      // Newton's Hessian (evaluate_point) where, damped, it is positive definite, else
+      // Gauss-Newton's N. The damped factorisation decides and is the first trial's: a
+      // non-finite Hn fails it (every entry of a symmetric 3x3 reaches a pivot).
+      Ad = Hn;
+      Ad.diagonal() += lambda * diag;
+      const bool newton = detail::cholesky(Ad, L);
       const MatD& base = newton ? Hn : N;
+      bool factored = newton;
       for (;;) {  // inner loop: raise the damping until the step lowers the cost
-        Ad = base;
-        Ad.diagonal() += lambda * diag;
         ++iterations;
-        // base is positive (semi-)definite and diag > 0: a failed factorisation is rounding
-        // on a degenerate problem.
-        if (!detail::cholesky(Ad, L)) return SolveStatus::kDegenerateGeometry;
+        if (!factored) {
+          Ad = base;
+          Ad.diagonal() += lambda * diag;
+          // base + lambda diag with base = N (semi-definite) or a damped Hn that factored
+          // before with less damping: a failed factorisation is rounding on a degenerate
+          // problem.
+          if (!detail::cholesky(Ad, L)) return SolveStatus::kDegenerateGeometry;
+        }
+        factored = false;
         dx = detail::cholesky_solve(L, g);
         if (!detail::all_finite(dx)) return SolveStatus::kDegenerateGeometry;
         xn = x + dx;
