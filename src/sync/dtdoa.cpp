@@ -520,7 +520,8 @@ struct DtdoaTag::Impl {
       }
     }
     if (ev != DtdoaEvent::kFix) return;
-    PositionRecord pr;
+    // Built in place: a PositionRecord moved into the variant costs its two strings again.
+    auto& pr = std::get<PositionRecord>(out.emplace_back(std::in_place_type<PositionRecord>));
     pr.t = fix.t;
     pr.id = id;
     const Vec3& p = fix.tracked ? fix.p_track : fix.p_world;  // with tracking: the filter's
@@ -531,7 +532,6 @@ struct DtdoaTag::Impl {
     pr.status = std::string(to_string(fix.status));
     pr.n_used = fix.n_used;
     pr.pdop = fix.pdop;
-    out.emplace_back(std::move(pr));
   }
 };
 
@@ -572,7 +572,7 @@ void DtdoaEngine::push(const Record& r, std::vector<Record>& out) {
   }
   if (!it->second) return;  // only what tags hear
   // Every tag hears the same broadcast, so consecutive records mostly share their sender.
-  if (rx->tx != last_tx_) {
+  if (!StringEq::same(rx->tx, last_tx_)) {
     last_tx_ = rx->tx;
     last_tx_index_ = site_->find(rx->tx);
   }

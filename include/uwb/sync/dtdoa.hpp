@@ -223,13 +223,25 @@ class DtdoaEngine {
       return static_cast<std::size_t>(h);
     }
   };
+  /// Equality for device ids, inline: a libc memcmp call costs more than comparing a few
+  /// bytes in place.
+  struct StringEq {
+    using is_transparent = void;
+    static bool same(std::string_view a, std::string_view b) noexcept {
+      if (a.size() != b.size()) return false;
+      for (std::size_t i = 0; i < a.size(); ++i)
+        if (a[i] != b[i]) return false;
+      return true;
+    }
+    bool operator()(std::string_view a, std::string_view b) const noexcept { return same(a, b); }
+  };
   std::shared_ptr<const Site> site_;  // shared with every tag
   DtdoaOptions opts_;
   std::map<std::string, DtdoaTag, std::less<>> tags_;  // ordered: flush and per_tag by id
   std::shared_ptr<DtdoaAnchorClocks> anchor_clocks_;   // shared by every tag
   // The per-record routing by receiver id: a tag's pipeline, or null for a site anchor (map
   // nodes do not move).
-  std::unordered_map<std::string, DtdoaTag*, StringHash, std::equal_to<>> route_;
+  std::unordered_map<std::string, DtdoaTag*, StringHash, StringEq> route_;
   std::string last_tx_;        // the sender of the last record routed ...
   int last_tx_index_ = -1;     // ... and its site index
 };
