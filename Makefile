@@ -60,7 +60,10 @@ bench: build
 	/usr/bin/python3 bench/compare_simpy.py --sim-rate ./$(BUILD)/bench/uwb_sim_rate
 	cmake --build $(BUILD) -j $(JOBS) --target uwb_tdoa_rate && ./$(BUILD)/bench/uwb_tdoa_rate --min-seconds 3
 	cmake --build $(BUILD) -j $(JOBS) --target uwb_dtdoa_rate
-	./$(BUILD)/bench/uwb_dtdoa_rate && ./$(BUILD)/bench/uwb_dtdoa_rate --height
+	./$(BUILD)/bench/uwb_dtdoa_rate --rounds 8 --csv $(BUILD)/dtdoa_3d.csv
+	./$(BUILD)/bench/uwb_dtdoa_rate --rounds 8 --height --csv $(BUILD)/dtdoa_2d.csv
+	gnuplot -e "in3='$(BUILD)/dtdoa_3d.csv'; in2='$(BUILD)/dtdoa_2d.csv'; out='$(BUILD)/dtdoa_rate.png'" bench/dtdoa_rate.gp
+	@echo "figure: $(BUILD)/dtdoa_rate.png"
 
 fuzz: deps
 	CC=clang CXX=clang++ cmake -S . -B $(BUILD_FUZZ) -DCMAKE_BUILD_TYPE=RelWithDebInfo \

@@ -8,7 +8,10 @@
 // the room, hanyang channel, 0.45 ns jitter.
 //
 //   uwb_dtdoa_rate [--tags N] [--seconds S] [--seed N] [--height] [--rounds N] [--profile ROUNDS]
-//                  [--profile-records] [--step-tol M] [--lambda0 L]
+//                  [--profile-records] [--step-tol M] [--lambda0 L] [--csv FILE]
+//
+// --csv FILE writes one row per path (path, fixes, seconds, fixes_per_s, us_per_fix) of the
+// best rounds; bench/dtdoa_rate.gp draws docs/img/dtdoa_rate.png from a 3-D and a 2-D file.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -34,6 +37,7 @@ struct Args {
   bool profile_records = false;  // with --profile: the records path instead
   double step_tol_m = 0;   // > 0: the solver's step tolerance instead of DtdoaOptions' default
   double lambda0 = 0;      // > 0: the solver's initial LM damping instead of the default
+  std::string csv;         // non-empty: each path's best round also written here (for the figure)
 };
 
 Args parse(int argc, char** argv) {
@@ -56,8 +60,9 @@ Args parse(int argc, char** argv) {
     else if (k == "--rounds") a.rounds = std::max(1, std::atoi(next()));
     else if (k == "--step-tol") a.step_tol_m = std::atof(next());
     else if (k == "--lambda0") a.lambda0 = std::atof(next());
+    else if (k == "--csv") a.csv = next();
     else {
-      std::fprintf(stderr, "usage: uwb_dtdoa_rate [--tags N] [--seconds S] [--seed N] [--height] [--rounds N] [--profile ROUNDS [--profile-records]] [--step-tol M] [--lambda0 L]\n");
+      std::fprintf(stderr, "usage: uwb_dtdoa_rate [--tags N] [--seconds S] [--seed N] [--height] [--rounds N] [--profile ROUNDS [--profile-records]] [--step-tol M] [--lambda0 L] [--csv FILE]\n");
       std::exit(k == "--help" || k == "-h" ? 0 : 2);
     }
   }
@@ -336,6 +341,26 @@ int main(int argc, char** argv) {
                 "max %.2e m, %zu over 1 mm; %.2f / %.2f iterations/fix\n",
                 o.solver.step_tolerance_m, fast.fixes, t.fixes, dp.size(), p9999, dp.empty() ? 0.0 : dp.back(), over_mm,
                 fast.iterations / static_cast<double>(fast.fixes), t.iterations / static_cast<double>(t.fixes));
+  }
+  if (!a.csv.empty()) {
+    std::FILE* f = std::fopen(a.csv.c_str(), "w");
+    if (!f) {
+      std::fprintf(stderr, "uwb_dtdoa_rate: cannot write %s\n", a.csv.c_str());
+      return 1;
+    }
+    std::fprintf(f, "path,fixes,seconds,fixes_per_s,us_per_fix\n");
+    const std::pair<const char*, const Run*> rows[] = {
+        {"fast path (frames -> fixes)", &fast},      {"fast path, fits per tag", &own},
+        {"frames -> position records", &fr},         {"records -> DtdoaTag", &tr},
+        {"records -> DtdoaEngine", &fixed},          {"records, 2 engines on 2 threads", &sh},
+        {"records, general solver", &gen}};
+    for (const auto& [name, r] : rows)
+      std::fprintf(f, "\"%s\",%zu,%.6f,%.0f,%.4f\n", name, r->fixes, r->seconds, r->fixes / r->seconds,
+                   1e6 * r->seconds / r->fixes);
+    if (std::fclose(f) != 0) {
+      std::fprintf(stderr, "uwb_dtdoa_rate: cannot write %s\n", a.csv.c_str());
+      return 1;
+    }
   }
   std::printf("  ratios: records fixed / general %.2fx; fast path / records %.2fx; fast path / records -> DtdoaTag %.2fx; "
               "fast path / frames -> records %.2fx; shared fits / per-tag fits %.2fx\n",
