@@ -3,9 +3,9 @@
 // clock fits shared by the tags (as DtdoaEngine does) and per tag; decoded frames
 // -> position records; rx records in memory -> each tag's DtdoaTag -> position records; the
 // same records through uwb::sync::DtdoaEngine (routed by receiver id), and that on the
-// general (dynamic-size) TDoA solver; and the engine on two threads, the tags split in two. The records come from the simulator:
-// the thesis lab (master + 5 anchors, 3 ms slots, 1.1 ms pair gap), static tags spread over
-// the room, hanyang channel, 0.45 ns jitter.
+// general (dynamic-size) TDoA solver; and the engine on two threads, the tags split in two.
+// The records come from the simulator: the thesis lab (master + 5 anchors, 3 ms slots, 1.1 ms
+// pair gap), static tags spread over the room, hanyang channel, 0.45 ns jitter.
 //
 //   uwb_dtdoa_rate [--tags N] [--seconds S] [--seed N] [--height] [--rounds N] [--profile ROUNDS]
 //                  [--profile-records] [--step-tol M] [--lambda0 L] [--csv FILE]

@@ -583,7 +583,7 @@ class FixedTdoa {
         // The step overshot. Along it the cost is close to a parabola through f(0) = cost,
         // f'(0) = -2 g.dx and f(1) = cost_n: try its minimum (one evaluation, no factorisation)
         // before raising the damping, which from lambda0 needs several rejected steps to
-        // shorten the step at all (see detail::kTdoaBacktrackMin).
+        // shorten the step at all.
         const double s = dx.dot(g);
         const double a = std::max(detail::kTdoaBacktrackMin, s / (cost_n - cost + 2.0 * s));
         xn = x + a * dx;
