@@ -102,16 +102,24 @@ Run time_pipeline(const Site& site, const std::vector<Record>& recs, sync::Dtdoa
   return run;
 }
 
+// Tags T0 .. T<n-1> sharing one site (as DtdoaEngine shares it) and, with `shared_fits`, one
+// set of anchor-master clock fits (else each tag fits every anchor itself).
+std::vector<sync::DtdoaTag> make_tags(const Site& site, const sync::DtdoaOptions& o, int tags, bool shared_fits) {
+  std::vector<sync::DtdoaTag> pipes;
+  pipes.reserve(static_cast<std::size_t>(tags));
+  const auto clocks =
+      shared_fits ? std::make_shared<sync::DtdoaAnchorClocks>(site.anchors.size(), o.anchor_sync) : nullptr;
+  const auto shared_site = std::make_shared<const Site>(site);
+  for (int i = 0; i < tags; ++i) pipes.emplace_back(std::string("T").append(std::to_string(i)), shared_site, o, clocks);
+  return pipes;
+}
+
 // The same pipeline on frames decoded beforehand (decode_frame: what a tag's radio driver
 // hands over), pushed straight to each tag's DtdoaTag: no string ids or payload maps per frame.
 Run time_frames(const Site& site, const std::vector<std::pair<int, sync::DtdoaFrame>>& frames,
                 int tags, sync::DtdoaOptions o) {
   o.emit_tdoa = false;
-  std::vector<sync::DtdoaTag> pipes;
-  pipes.reserve(static_cast<std::size_t>(tags));
-  const auto clocks = std::make_shared<sync::DtdoaAnchorClocks>(site.anchors.size(), o.anchor_sync);
-  const auto shared_site = std::make_shared<const Site>(site);  // as DtdoaEngine shares it
-  for (int i = 0; i < tags; ++i) pipes.emplace_back(std::string("T").append(std::to_string(i)), shared_site, o, clocks);
+  std::vector<sync::DtdoaTag> pipes = make_tags(site, o, tags, true);
   std::vector<Record> out;
   out.reserve(frames.size() / 8);
   const auto t0 = std::chrono::steady_clock::now();
@@ -129,11 +137,7 @@ Run time_frames(const Site& site, const std::vector<std::pair<int, sync::DtdoaFr
 Run time_tag_records(const Site& site, const std::vector<Record>& recs, const std::vector<int>& rx_tag,
                      int tags, sync::DtdoaOptions o) {
   o.emit_tdoa = false;
-  std::vector<sync::DtdoaTag> pipes;
-  pipes.reserve(static_cast<std::size_t>(tags));
-  const auto clocks = std::make_shared<sync::DtdoaAnchorClocks>(site.anchors.size(), o.anchor_sync);
-  const auto shared_site = std::make_shared<const Site>(site);
-  for (int i = 0; i < tags; ++i) pipes.emplace_back(std::string("T").append(std::to_string(i)), shared_site, o, clocks);
+  std::vector<sync::DtdoaTag> pipes = make_tags(site, o, tags, true);
   std::vector<Record> out;
   out.reserve(recs.size() / 8);
   const auto t0 = std::chrono::steady_clock::now();
@@ -176,12 +180,7 @@ Run time_sharded(const Site& site, const std::vector<std::vector<Record>>& shard
 // each tag fits every anchor itself, as a tag's own firmware would.
 Run time_fast(const Site& site, const std::vector<std::pair<int, sync::DtdoaFrame>>& frames,
               int tags, sync::DtdoaOptions o, bool shared) {
-  std::vector<sync::DtdoaTag> pipes;
-  pipes.reserve(static_cast<std::size_t>(tags));
-  const auto clocks = shared ? std::make_shared<sync::DtdoaAnchorClocks>(site.anchors.size(), o.anchor_sync)
-                             : nullptr;
-  const auto shared_site = std::make_shared<const Site>(site);  // as DtdoaEngine shares it
-  for (int i = 0; i < tags; ++i) pipes.emplace_back(std::string("T").append(std::to_string(i)), shared_site, o, clocks);
+  std::vector<sync::DtdoaTag> pipes = make_tags(site, o, tags, shared);
   std::vector<sync::DtdoaFix> out;
   out.reserve(frames.size() / 8);
   sync::DtdoaFix fix;
@@ -263,9 +262,6 @@ int main(int argc, char** argv) {
     rx_tag.push_back(std::atoi(x.rx.c_str() + 1));
     frames.emplace_back(rx_tag.back(), sync::decode_frame(x, site));
   }
-  // Two shards (this machine has 2 cores): even and odd tags.
-  std::vector<std::vector<Record>> shards(2);
-  for (std::size_t i = 0; i < recs.size(); ++i) shards[static_cast<std::size_t>(rx_tag[i] % 2)].push_back(recs[i]);
   if (a.profile_rounds > 0) {
     double secs = 0;
     std::size_t fixes = 0;
@@ -278,6 +274,9 @@ int main(int argc, char** argv) {
                 1e6 * secs / fixes, a.profile_rounds);
     return 0;
   }
+  // Two shards (this machine has 2 cores): even and odd tags.
+  std::vector<std::vector<Record>> shards(2);
+  for (std::size_t i = 0; i < recs.size(); ++i) shards[static_cast<std::size_t>(rx_tag[i] % 2)].push_back(recs[i]);
   // Interleaved rounds (the first a warm-up); each path's best round is reported, which on a
   // shared machine is the one least disturbed by other work.
   Run fixed, gen, fr, fast, own, tr, sh;
