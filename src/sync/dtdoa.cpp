@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <stdexcept>
 
 #include "uwb/core/check.hpp"
@@ -59,7 +60,30 @@ DtdoaFrame decode_frame(const RxRecord& r, int tx_index) {
   f.seq = r.seq;
   f.tx_ticks = r.tx_ticks;
   f.rx_ticks = r.rx_ticks;
-  // One pass over the payload (a handful of entries) instead of a map lookup per field.
+  // An anchor's relay as the simulator and the readers produce it: exactly these five fields
+  // (the payload is sorted by key). Checked in place: five 5-byte compares, no search.
+  if (r.payload.size() == 5) {
+    const auto* kv = &*r.payload.begin();
+    // Four bytes and one, in registers (GCC calls libc for a 5-byte memcmp).
+    const auto is = [](const std::string& key, const char(&name)[6]) {
+      if (key.size() != 5) return false;
+      std::uint32_t a = 0, b = 0;
+      std::memcpy(&a, key.data(), 4);
+      std::memcpy(&b, name, 4);
+      return a == b && key[4] == name[4];
+    };
+    if (is(kv[0].first, "m_rx1") && is(kv[1].first, "m_rx2") && is(kv[2].first, "m_seq") &&
+        is(kv[3].first, "m_tx1") && is(kv[4].first, "m_tx2")) {
+      f.m_rx1 = static_cast<std::int64_t>(kv[0].second);
+      f.m_rx2 = static_cast<std::int64_t>(kv[1].second);
+      f.m_seq = static_cast<std::int64_t>(kv[2].second);
+      f.m_tx1 = static_cast<std::int64_t>(kv[3].second);
+      f.m_tx2 = static_cast<std::int64_t>(kv[4].second);
+      f.relay = f.relay2 = true;
+      return f;
+    }
+  }
+  // Anything else: one pass over the payload instead of a map lookup per field.
   unsigned have = 0;
   for (const auto& [key, value] : r.payload) {
     if (key.size() != 5 || key[0] != 'm' || key[1] != '_') continue;
@@ -170,6 +194,9 @@ struct DtdoaTag::Impl {
   std::vector<Arrival> arrivals;
   std::vector<solve::FixedTdoaObs> obs;   // the cycle's differences against its reference
   std::vector<DtdoaDifference> diffs;     // the same, as the caller sees them
+  // The record path's fix: close fills every field emit reads whenever it returns kFix, so one
+  // is kept rather than a DtdoaFix (about 300 bytes) zeroed for every frame.
+  DtdoaFix record_fix;
   // The tracking filter (options track): in 3-D, or over x, y with the height known.
   std::optional<filter::FixTracker<3>> track3;
   std::optional<filter::FixTracker<2>> track2;
@@ -266,9 +293,8 @@ struct DtdoaTag::Impl {
 
   /// The record path of push.
   void push(const DtdoaFrame& f, std::vector<Record>& out) {
-    DtdoaFix fix;
-    const DtdoaEvent ev = push(f, fix);
-    emit(ev, fix, out);
+    const DtdoaEvent ev = push(f, record_fix);
+    emit(ev, record_fix, out);
   }
 
   /// Closes the open cycle into `fix` and `diffs` (the fast path; the record path wraps it).
@@ -499,9 +525,8 @@ struct DtdoaTag::Impl {
 
   /// The record path of close.
   void close(std::vector<Record>& out) {
-    DtdoaFix fix;
-    const DtdoaEvent ev = close(fix);
-    emit(ev, fix, out);
+    const DtdoaEvent ev = close(record_fix);
+    emit(ev, record_fix, out);
   }
 
   /// A closed cycle as records: its tdoa records (emit_tdoa) and its position record.

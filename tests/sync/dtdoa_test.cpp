@@ -103,6 +103,58 @@ constexpr double kCycle_s = 6 * 3e-3;  // master + 5 slots of 3 ms
 // No jitter, an ideal channel: what is left is the DW1000's own 15.65 ps stamp (4.7 mm of
 // light, floored: sigma 1.35 mm per stamp, four stamps and two clock fits per difference).
 // The fixes are unbiased to 1 mm and each within the quantisation's reach.
+// decode_frame reads a relay of exactly the five m_* fields in place and any other payload by
+// a pass over its fields: both must give the same frame, and a field missing or renamed must
+// clear the relay flags, never leave a stale or default stamp marked as present.
+TEST(Dtdoa, DecodeFrameReadsEveryPayloadShapeAlike) {
+  RxRecord r;
+  r.t = 1.5;
+  r.rx = "T1";
+  r.tx = "A2";
+  r.seq = 41;
+  r.tx_ticks = 7;
+  r.rx_ticks = 9;
+  r.payload = {{"m_rx1", 11}, {"m_rx2", 12}, {"m_seq", 40}, {"m_tx1", 13}, {"m_tx2", 14}};
+  const DtdoaFrame canonical = decode_frame(r, 3);
+  EXPECT_EQ(canonical.tx, 3);
+  EXPECT_EQ(canonical.t, 1.5);
+  EXPECT_EQ(canonical.seq, 41);
+  EXPECT_EQ(canonical.tx_ticks, 7);
+  EXPECT_EQ(canonical.rx_ticks, 9);
+  EXPECT_TRUE(canonical.relay && canonical.relay2);
+  EXPECT_EQ(canonical.m_seq, 40);
+  EXPECT_EQ(canonical.m_tx1, 13);
+  EXPECT_EQ(canonical.m_rx1, 11);
+  EXPECT_EQ(canonical.m_tx2, 14);
+  EXPECT_EQ(canonical.m_rx2, 12);
+  const auto same_relay = [](const DtdoaFrame& a, const DtdoaFrame& b) {
+    return a.relay == b.relay && a.relay2 == b.relay2 && a.m_seq == b.m_seq && a.m_tx1 == b.m_tx1 &&
+           a.m_rx1 == b.m_rx1 && a.m_tx2 == b.m_tx2 && a.m_rx2 == b.m_rx2;
+  };
+  RxRecord extra = r;  // six fields: the general pass, same relay
+  extra.payload.emplace("fp_power", -80);
+  EXPECT_TRUE(same_relay(decode_frame(extra, 3), canonical));
+  RxRecord one = r;  // only the first master frame relayed
+  one.payload.erase("m_tx2");
+  one.payload.erase("m_rx2");
+  const DtdoaFrame f1 = decode_frame(one, 3);
+  EXPECT_TRUE(f1.relay);
+  EXPECT_FALSE(f1.relay2);
+  RxRecord renamed = r;  // five fields, one of them not a relay field
+  renamed.payload.erase("m_seq");
+  renamed.payload.emplace("m_sex", 40);
+  const DtdoaFrame f2 = decode_frame(renamed, 3);
+  EXPECT_FALSE(f2.relay);
+  EXPECT_FALSE(f2.relay2);
+  RxRecord longer = r;  // a key that starts like one
+  longer.payload.erase("m_tx1");
+  longer.payload.emplace("m_tx10", 13);
+  EXPECT_FALSE(decode_frame(longer, 3).relay);
+  RxRecord master = r;  // the master's own frame: no relay
+  master.payload.clear();
+  EXPECT_FALSE(decode_frame(master, 0).relay);
+}
+
 TEST(Dtdoa, NoiseFreeFixesWithinOneMillimetre) {
   const sim::Scenario s = lab("ideal", 0, 2, 7);
   const Score sc = run(s, simulate(s));
