@@ -325,8 +325,6 @@ SolveStatus gn_impl(const Prepared& pr, const TdoaProblem& prob, const Options& 
   rw.noalias() = pr.W * r;
   double cost = rw.squaredNorm();
   double lambda = opts.lm_initial_lambda, nu = 2.0;
-  const double step_tol2 = opts.step_tolerance_m * opts.step_tolerance_m;
-  double prev_newton2 = 0;  // squared length of the last step, when an undamped-trial Newton one
   iterations = 0;
   for (int it = 0; it < opts.max_iterations; ++it) {
     Jw.noalias() = pr.W * J;
@@ -363,10 +361,8 @@ SolveStatus gn_impl(const Prepared& pr, const TdoaProblem& prob, const Options& 
     Ad = Hn;
     Ad.diagonal() += lambda * diag;
     newton.compute(Ad);
-    const bool use_newton = newton.info() == Eigen::Success && Hn.allFinite();
-    const MatX& base = use_newton ? Hn : N;
-    for (bool first = true;; first = false) {  // inner loop: raise the damping until the step lowers the cost
-      const bool newton_trial = use_newton && first;
+    const MatX& base = (newton.info() == Eigen::Success && Hn.allFinite()) ? Hn : N;
+    for (;;) {  // inner loop: raise the damping until the step lowers the cost
       Ad = base;
       Ad.diagonal() += lambda * diag;
       ldlt.compute(Ad);
@@ -374,12 +370,7 @@ SolveStatus gn_impl(const Prepared& pr, const TdoaProblem& prob, const Options& 
       ++iterations;
       if (!dx.allFinite()) return SolveStatus::kDegenerateGeometry;
       xn = x + dx;
-      // A short step, or the quadratic phase's predicted one (FixedTdoa::gn_impl, whose rule
-      // this must match).
-      const double step2 = dx.squaredNorm();
-      if (dx.norm() < opts.step_tolerance_m ||
-          (newton_trial && prev_newton2 > 0 && step2 < kQuadraticPhaseRatio * kQuadraticPhaseRatio * prev_newton2 &&
-           detail::quadratic_converged(step2, prev_newton2, step_tol2))) {
+      if (dx.norm() < opts.step_tolerance_m) {
         x = xn;
         return SolveStatus::kOk;
       }
@@ -394,7 +385,6 @@ SolveStatus gn_impl(const Prepared& pr, const TdoaProblem& prob, const Options& 
         r.swap(rn);
         J.swap(Jn);
         cost = cost_n;
-        prev_newton2 = newton_trial ? step2 : 0.0;
         lambda = std::max(lambda / 3.0, 1e-15);
         nu = 2.0;
         if ((to_point(pr, x) - pr.centroid).norm() > opts.max_distance_m)
@@ -417,7 +407,6 @@ SolveStatus gn_impl(const Prepared& pr, const TdoaProblem& prob, const Options& 
         r.swap(rn);
         J.swap(Jn);
         cost = cost_b;
-        prev_newton2 = 0;
         if ((to_point(pr, x) - pr.centroid).norm() > opts.max_distance_m)
           return SolveStatus::kDiverged;
         break;

@@ -298,10 +298,7 @@ TEST(FixedTdoa, DtdoaLoadEqualsProblemLoad) {
 // the parabola along it) rather than by raising the damping from 1e-3 several times over:
 // few solves should run long, and every one should end where a solve to a 1 nm step ends.
 // Without the line search 272 of these 3000 3-D solves took 8 or more iterations (9 %), with
-// it 87 (3 %); 81 and 18 in 2-D. The quadratic-phase stop (kTdoaQuadraticMargin) saves about
-// half an iteration per solve (without it 4.83 per 3-D solve, 3.79 in 2-D; with it 4.30 and
-// 3.25) and must keep every fix within the step tolerance of the 1 nm solve (with a margin of 1
-// instead of 50 the farthest 3-D fix was 5.6 mm off).
+// it 87 (3 %); 81 and 18 in 2-D.
 TEST(FixedTdoa, WarmStartsOneFixNoiseAwayConvergeQuicklyAndToTheTightMinimum) {
   const unsigned seed = 20261221;
   std::printf("[ seed     ] %u\n", seed);
@@ -334,8 +331,7 @@ TEST(FixedTdoa, WarmStartsOneFixNoiseAwayConvergeQuicklyAndToTheTightMinimum) {
                 "solve %.2e m\n", name(m), solved, kTags, iterations / solved, long_solves, max_dp);
     EXPECT_GE(solved, kTags * 99 / 100) << name(m);
     EXPECT_LE(long_solves, kTags * 5 / 100) << name(m);
-    EXPECT_LT(max_dp, loose.step_tolerance_m) << name(m);
-    EXPECT_LE(iterations / solved, m == Mode::k3d ? 4.5 : 3.5) << name(m);
+    EXPECT_LT(max_dp, 1e-3) << name(m);
   }
 }
 

@@ -17,9 +17,7 @@
 ///    the best estimate (solve_tdoa_linear uses both, solve_tdoa's start only the first);
 ///  - refinement: Levenberg-Marquardt with Marquardt's diagonal scaling on the whitened
 ///    differences, taking the exact (Newton) Hessian J^T C^-1 J - sum_i c_i (I - u_i u_i^T) /
-///    rho_i whenever it is positive definite; converged on a step shorter than the tolerance,
-///    or when two Newton steps predict a next one far below it (kTdoaQuadraticMargin);
-///    cov = (J^T C^-1 J)^-1 at the estimate;
+///    rho_i whenever it is positive definite; cov = (J^T C^-1 J)^-1 at the estimate;
 ///  - the same Options, statuses, iteration count and fallback points as solve_tdoa.
 /// solve_tdoa / solve_tdoa_linear route every problem that fits (fits()) through it, via
 /// solve_tdoa_fixed() below; FixedTdoa itself returns a FixedSolution and allocates nothing.
@@ -71,19 +69,6 @@ inline constexpr double kTdoaDiagonalFloor = 1e-9;
 inline constexpr double kTdoaMaxLambda = 1e12;
 /// The shortest fraction of a rejected step the line search of gn_impl tries.
 inline constexpr double kTdoaBacktrackMin = 0.1;
-/// The quadratic-phase stop of gn_impl: two Newton steps s_prev, s (s < s_prev / 10) predict
-/// a next step s^3 / s_prev^2, and the solve stops when that is this many times below the step
-/// tolerance. The contraction s / s_prev^2 measured from a long first step underestimates the
-/// one near the minimum (on a flat array's weak vertical), hence the margin: at a 0.1 mm
-/// tolerance, uwb_dtdoa_rate's 3-D fixes (50 tags, 4 s) landed up to 7.4 mm from the 1 nm
-/// solve with a margin of 1 (FixedMultilateration's rule), 0.4 mm with 10 and 60 um with 50;
-/// the iterations per fix were 3.45, 3.76 and 3.95 against 4.47 without the stop.
-inline constexpr double kTdoaQuadraticMargin = 50;
-/// True when the squared steps s2 (this one) and prev2 (the Newton step before it) predict a
-/// next step kTdoaQuadraticMargin times below sqrt(tol2).
-inline bool quadratic_converged(double s2, double prev2, double tol2) {
-  return kTdoaQuadraticMargin * kTdoaQuadraticMargin * s2 * s2 * s2 < tol2 * prev2 * prev2;
-}
 /// Relative rounding of the whitened cost (about the residuals' rounding times their count).
 inline constexpr double kTdoaCostRounding = 64 * std::numeric_limits<double>::epsilon();
 /// Chan's weight refresh passes of the closed form (solve_tdoa_linear).
@@ -545,7 +530,6 @@ class FixedTdoa {
     double cost = pts[0].cost;
     double lambda = lambda0_, nu = 2.0;
     const double step_tol2 = step_tol_ * step_tol_, max_d2 = max_distance_ * max_distance_;
-    double prev_newton2 = 0;  // squared length of the last step, when an undamped-trial Newton one
     iterations = 0;
     for (int it = 0; it < max_iterations_; ++it) {
       const MatD& N = pts[cur].N;
@@ -572,26 +556,13 @@ class FixedTdoa {
           // problem.
           if (!detail::cholesky(Ad, L)) return SolveStatus::kDegenerateGeometry;
         }
-        const bool newton_trial = factored;  // Newton's step, first trial at this iterate
         factored = false;
         dx = detail::cholesky_solve(L, g);
         if (!detail::all_finite(dx)) return SolveStatus::kDegenerateGeometry;
         xn = x + dx;
-        const double step2 = dx.squaredNorm();
-        if (step2 < step_tol2) {
+        if (dx.squaredNorm() < step_tol2) {
           x = xn;
           if (last) *last = LastIterate{true, N, cost};
-          return SolveStatus::kOk;
-        }
-        // The quadratic phase: after a Newton step s_prev, this one s < s_prev / 10 predicts a
-        // next step of about s^3 / s_prev^2. That far below the tolerance
-        // (kTdoaQuadraticMargin), the step after would change nothing that matters, so it is
-        // not taken. x moved by s here, not by less than the tolerance, so the covariance and
-        // cost are then evaluated at x (finish), not taken from this iterate: near a
-        // degenerate geometry N changes fast with the point.
-        if (newton_trial && prev_newton2 > 0 && step2 < kQuadraticPhaseRatio * kQuadraticPhaseRatio * prev_newton2 &&
-            detail::quadratic_converged(step2, prev_newton2, step_tol2)) {
-          x = xn;
           return SolveStatus::kOk;
         }
         Point& trial = pts[1 - cur];
@@ -603,7 +574,6 @@ class FixedTdoa {
           x = xn;
           cur = 1 - cur;
           cost = cost_n;
-          prev_newton2 = newton_trial ? step2 : 0.0;
           lambda = std::max(lambda / 3.0, 1e-15);
           nu = 2.0;
           if ((to_world(x) - centroid_).squaredNorm() > max_d2) return SolveStatus::kDiverged;
@@ -623,7 +593,6 @@ class FixedTdoa {
           x = xn;
           cur = 1 - cur;
           cost = trial.cost;
-          prev_newton2 = 0;  // a shortened step says nothing of the contraction
           if ((to_world(x) - centroid_).squaredNorm() > max_d2) return SolveStatus::kDiverged;
           break;
         }

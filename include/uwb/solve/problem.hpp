@@ -47,8 +47,6 @@ struct Options {
   std::optional<double> known_height_m;   ///< with dim == 2: z fixed to this height
   int max_iterations = 20;                ///< iterative solvers stop here (kMaxIterations)
   double step_tolerance_m = 1e-9;         ///< converged when the step is shorter than this
-                                          ///< (or, for the Newton solvers, when two steps
-                                          ///< predict a next one well below it)
   double lm_initial_lambda = 1e-3;        ///< Levenberg-Marquardt initial damping (relative)
   double max_distance_m = 1e6;            ///< an iterate farther than this from the anchors'
                                           ///< centroid is kDiverged

@@ -59,10 +59,9 @@ struct DtdoaOptions {
   double sigma_m = 0.135;
   /// dim, known height, iterations. The step tolerance defaults to 0.1 mm, not the solver's
   /// 1 nm: a DW1000 tick is 4.7 mm of light, and Newton's last step squares the error. In
-  /// uwb_dtdoa_rate (100 tags, 10 s, 3-D) the fixes are then within 0.41 mm of those solved to
-  /// a 1 nm step (p99.99 73 um), with 0.92 solver iterations fewer per fix (4.06 against 4.98;
-  /// the solver's quadratic-phase stop included); a 1 mm step moved a few fixes by metres (a
-  /// slightly different fix starts the next solve in another basin).
+  /// uwb_dtdoa_rate (100 tags, 10 s) the fixes are then within 4 um of those solved to a 1 nm
+  /// step, with 1.4 solver iterations fewer per fix; a 1 mm step moved a few fixes by metres
+  /// (a slightly different fix starts the next solve in another basin).
   solve::Options solver{.step_tolerance_m = 1e-4};
   int min_differences = 3;            ///< fewer in a cycle: no fix (needs dim differences at least)
   double max_speed_mps = 10;          ///< a fix implying more since the last one is rejected
