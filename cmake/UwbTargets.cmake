@@ -41,5 +41,12 @@ function(uwb_test)
     UWB_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     UWB_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
   uwb_target_defaults(${T_NAME})
+  # UWB_UNITY_TESTS: a test binary's suites share unity sources, so gtest's and Eigen's headers
+  # and templates are compiled once per batch instead of once per suite (about a third less
+  # compile time). Test binaries only: the libraries measured no faster as unity builds, and so
+  # their objects stay the ones a plain build ships.
+  if(UWB_UNITY_TESTS)
+    set_target_properties(${T_NAME} PROPERTIES UNITY_BUILD ON)
+  endif()
   gtest_discover_tests(${T_NAME} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${T_LABELS}")
 endfunction()

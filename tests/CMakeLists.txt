@@ -6,6 +6,14 @@ foreach(mod core model solve filter relative sync follow swarm sim io)
     uwb_test(NAME uwb_${mod}_tests SOURCES ${_src} DEPS uwb::${mod} uwb::solve LABELS ${mod})
   endif()
 endforeach()
+# UWB_UNITY_TESTS: these suites compile on their own, as each shares a file-local name (helper,
+# constant, macro, using-directive) with a suite it would share a unity source with, or, for
+# allocation_test.cpp, has a file-wide diagnostic pragma that would reach the suites after it.
+set_source_files_properties(
+  filter/allocation_test.cpp filter/particle_test.cpp filter/motion_model_test.cpp
+  follow/leader_fix_test.cpp io/miluv_test.cpp sim/clock_test.cpp sim/cir_test.cpp
+  solve/robust_test.cpp
+  PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 # The sync suites drive the pipeline with simulated networks (tests may use higher floors).
 if(TARGET uwb_sync_tests)
   target_link_libraries(uwb_sync_tests PRIVATE uwb::sim uwb::io)
