@@ -7,12 +7,13 @@ foreach(mod core model solve filter relative sync follow swarm sim io)
   endif()
 endforeach()
 # UWB_UNITY_TESTS: these suites compile on their own, as each shares a file-local name (helper,
-# constant, macro, using-directive) with a suite it would share a unity source with, or, for
-# allocation_test.cpp, has a file-wide diagnostic pragma that would reach the suites after it.
+# constant, macro, using-directive) with a suite it would share a unity source with, or
+# (allocation_test, fixed_test, fixed_tdoa_test) replaces operator new / delete to count
+# allocations, with a file-wide diagnostic pragma, which must not reach the suites after it.
 set_source_files_properties(
   filter/allocation_test.cpp filter/particle_test.cpp filter/motion_model_test.cpp
   follow/leader_fix_test.cpp io/miluv_test.cpp sim/clock_test.cpp sim/cir_test.cpp
-  solve/robust_test.cpp
+  solve/robust_test.cpp solve/tdoa_test.cpp solve/fixed_test.cpp solve/fixed_tdoa_test.cpp
   PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 # The sync suites drive the pipeline with simulated networks (tests may use higher floors).
 if(TARGET uwb_sync_tests)
