@@ -361,9 +361,9 @@ SolveStatus gn_impl(const Prepared& pr, const TdoaProblem& prob, const Options& 
     Ad = Hn;
     Ad.diagonal() += lambda * diag;
     newton.compute(Ad);
-    const MatX& base = (newton.info() == Eigen::Success && Hn.allFinite()) ? Hn : N;
+    bool use_newton = newton.info() == Eigen::Success && Hn.allFinite();
     for (;;) {  // inner loop: raise the damping until the step lowers the cost
-      Ad = base;
+      Ad = use_newton ? Hn : N;
       Ad.diagonal() += lambda * diag;
       ldlt.compute(Ad);
       dx = ldlt.solve(g);
@@ -392,6 +392,13 @@ SolveStatus gn_impl(const Prepared& pr, const TdoaProblem& prob, const Options& 
         break;
       }
       if (iterations >= opts.max_iterations) return SolveStatus::kMaxIterations;
+      // A Newton step that raised the cost: its model is the one that failed (near a singular
+      // Hessian the step runs metres to tens of metres), so the same damping is tried once on
+      // Gauss-Newton's positive semi-definite model before any shortening.
+      if (use_newton) {
+        use_newton = false;
+        continue;
+      }
       // The step overshot. Along it the cost is close to a parabola through f(0) = cost,
       // f'(0) = -2 g.dx and f(1) = cost_n: try its minimum (one evaluation, no factorisation)
       // before raising the damping, which from lm_initial_lambda needs several rejected steps

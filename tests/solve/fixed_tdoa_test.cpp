@@ -298,7 +298,9 @@ TEST(FixedTdoa, DtdoaLoadEqualsProblemLoad) {
 // the parabola along it) rather than by raising the damping from 1e-3 several times over:
 // few solves should run long, and every one should end where a solve to a 1 nm step ends.
 // Without the line search 272 of these 3000 3-D solves took 8 or more iterations (9 %), with
-// it 87 (3 %); 81 and 18 in 2-D.
+// it 87 (3 %); 81 and 18 in 2-D. A rejected Newton step is first retried on Gauss-Newton's
+// model (near a singular Hessian the Newton step runs metres to tens of metres, and shortening
+// it took several more trials): 50 and 9.
 TEST(FixedTdoa, WarmStartsOneFixNoiseAwayConvergeQuicklyAndToTheTightMinimum) {
   const unsigned seed = 20261221;
   std::printf("[ seed     ] %u\n", seed);
@@ -311,7 +313,7 @@ TEST(FixedTdoa, WarmStartsOneFixNoiseAwayConvergeQuicklyAndToTheTightMinimum) {
   for (Mode m : {Mode::k3d, Mode::kKnownHeight}) {
     Options loose = options(m), tight = options(m);
     loose.step_tolerance_m = 1e-4;  // DtdoaOptions' solver step
-    int solved = 0, long_solves = 0;
+    int solved = 0, long_solves = 0, longest = 0;
     double iterations = 0, max_dp = 0;
     for (int t = 0; t < kTags; ++t) {
       const Vec3 truth(ux(rng), uy(rng), uz(rng));
@@ -325,12 +327,14 @@ TEST(FixedTdoa, WarmStartsOneFixNoiseAwayConvergeQuicklyAndToTheTightMinimum) {
       ++solved;
       iterations += a.iterations;
       long_solves += a.iterations >= 8;
+      longest = std::max(longest, a.iterations);
       max_dp = std::max(max_dp, (a.p_world - b.p_world).norm());
     }
-    std::printf("[ warm     ] %s: %d / %d ok, %.2f iterations per solve, %d with 8 or more, max |dp| to the 1 nm "
-                "solve %.2e m\n", name(m), solved, kTags, iterations / solved, long_solves, max_dp);
+    std::printf("[ warm     ] %s: %d / %d ok, %.2f iterations per solve, %d with 8 or more, the longest %d, max "
+                "|dp| to the 1 nm solve %.2e m\n", name(m), solved, kTags, iterations / solved, long_solves, longest,
+                max_dp);
     EXPECT_GE(solved, kTags * 99 / 100) << name(m);
-    EXPECT_LE(long_solves, kTags * 5 / 100) << name(m);
+    EXPECT_LE(long_solves, kTags * 25 / 1000) << name(m);
     EXPECT_LT(max_dp, 1e-3) << name(m);
   }
 }

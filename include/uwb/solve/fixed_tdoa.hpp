@@ -543,17 +543,15 @@ class FixedTdoa {
       // non-finite Hn fails it (every entry of a symmetric 3x3 reaches a pivot).
       Ad = Hn;
       Ad.diagonal() += lambda * diag;
-      const bool newton = detail::cholesky(Ad, L);
-      const MatD& base = newton ? Hn : N;
+      bool newton = detail::cholesky(Ad, L);
       bool factored = newton;
       for (;;) {  // inner loop: raise the damping until the step lowers the cost
         ++iterations;
         if (!factored) {
-          Ad = base;
+          Ad = newton ? Hn : N;
           Ad.diagonal() += lambda * diag;
-          // base + lambda diag with base = N (semi-definite) or a damped Hn that factored
-          // before with less damping: a failed factorisation is rounding on a degenerate
-          // problem.
+          // N (semi-definite) plus damping, or Hn plus damping that factored before: a failed
+          // factorisation is rounding on a degenerate problem.
           if (!detail::cholesky(Ad, L)) return SolveStatus::kDegenerateGeometry;
         }
         factored = false;
@@ -580,6 +578,13 @@ class FixedTdoa {
           break;
         }
         if (iterations >= max_iterations_) return SolveStatus::kMaxIterations;
+        // A Newton step that raised the cost: its model is the one that failed (near a
+        // singular Hessian the step runs metres to tens of metres), so the same damping is
+        // tried once on Gauss-Newton's positive semi-definite model before any shortening.
+        if (newton) {
+          newton = false;
+          continue;
+        }
         // The step overshot. Along it the cost is close to a parabola through f(0) = cost,
         // f'(0) = -2 g.dx and f(1) = cost_n: try its minimum (one evaluation, no factorisation)
         // before raising the damping, which from lambda0 needs several rejected steps to
