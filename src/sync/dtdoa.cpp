@@ -54,14 +54,9 @@ void DtdoaCounters::add(const DtdoaCounters& o) {
 DtdoaFrame decode_frame(const RxRecord& r, const Site& site) { return decode_frame(r, site.find(r.tx)); }
 
 DtdoaFrame decode_frame(const RxRecord& r, int tx_index) {
-  DtdoaFrame f;
-  f.tx = tx_index;
-  f.t = r.t;
-  f.seq = r.seq;
-  f.tx_ticks = r.tx_ticks;
-  f.rx_ticks = r.rx_ticks;
   // An anchor's relay as the simulator and the readers produce it: exactly these five fields
-  // (the payload is sorted by key). Checked in place: five 5-byte compares, no search.
+  // (the payload is sorted by key). Checked in place: five 5-byte compares, no search; the
+  // frame is then built in one go rather than zeroed first (about 20 instructions a record).
   if (r.payload.size() == 5) {
     const auto* kv = &*r.payload.begin();
     // Four bytes and one, in registers (GCC calls libc for a 5-byte memcmp).
@@ -74,15 +69,18 @@ DtdoaFrame decode_frame(const RxRecord& r, int tx_index) {
     };
     if (is(kv[0].first, "m_rx1") && is(kv[1].first, "m_rx2") && is(kv[2].first, "m_seq") &&
         is(kv[3].first, "m_tx1") && is(kv[4].first, "m_tx2")) {
-      f.m_rx1 = static_cast<std::int64_t>(kv[0].second);
-      f.m_rx2 = static_cast<std::int64_t>(kv[1].second);
-      f.m_seq = static_cast<std::int64_t>(kv[2].second);
-      f.m_tx1 = static_cast<std::int64_t>(kv[3].second);
-      f.m_tx2 = static_cast<std::int64_t>(kv[4].second);
-      f.relay = f.relay2 = true;
-      return f;
+      const auto v = [&](int i) { return static_cast<std::int64_t>(kv[i].second); };
+      return DtdoaFrame{.tx = tx_index, .t = r.t, .seq = r.seq, .tx_ticks = r.tx_ticks, .rx_ticks = r.rx_ticks,
+                        .relay = true, .relay2 = true, .m_seq = v(2), .m_tx1 = v(3), .m_rx1 = v(0),
+                        .m_tx2 = v(4), .m_rx2 = v(1)};
     }
   }
+  DtdoaFrame f;
+  f.tx = tx_index;
+  f.t = r.t;
+  f.seq = r.seq;
+  f.tx_ticks = r.tx_ticks;
+  f.rx_ticks = r.rx_ticks;
   // Anything else: one pass over the payload instead of a map lookup per field.
   unsigned have = 0;
   for (const auto& [key, value] : r.payload) {
@@ -294,7 +292,7 @@ struct DtdoaTag::Impl {
   /// The record path of push.
   void push(const DtdoaFrame& f, std::vector<Record>& out) {
     const DtdoaEvent ev = push(f, record_fix);
-    emit(ev, record_fix, out);
+    if (ev != DtdoaEvent::kNone) emit(ev, record_fix, out);  // most frames close nothing
   }
 
   /// Closes the open cycle into `fix` and `diffs` (the fast path; the record path wraps it).
@@ -583,25 +581,44 @@ const std::string& DtdoaTag::id() const noexcept { return impl_->id; }
 DtdoaEngine::DtdoaEngine(const Site& site, DtdoaOptions opts)
     : site_(std::make_shared<const Site>(site)), opts_(std::move(opts)) {
   validate(opts_, *site_);
-  for (const Anchor& a : site_->anchors) route_.emplace(a.id, nullptr);  // what anchors hear: not ours
+  for (const Anchor& a : site_->anchors) {  // what anchors hear: not ours
+    auto& [id, r] = *route_.emplace(a.id, Route{}).first;
+    r.id = &id;
+  }
   anchor_clocks_ = std::make_shared<DtdoaAnchorClocks>(site_->anchors.size(), opts_.anchor_sync);
+}
+
+inline DtdoaEngine::Route& DtdoaEngine::route(const std::string& rx) {
+  Route* const last = last_route_;
+  if (last) {
+    if (last->next && StringEq::same(*last->next->id, rx)) return *(last_route_ = last->next);
+    if (StringEq::same(*last->id, rx)) return *last;
+  }
+  return route_lookup(rx);
+}
+
+DtdoaEngine::Route& DtdoaEngine::route_lookup(const std::string& rx) {
+  auto it = route_.find(rx);  // a receiver out of the remembered order, or a new one
+  if (it == route_.end()) {
+    DtdoaTag& tag = tags_.emplace(rx, DtdoaTag(rx, site_, opts_, anchor_clocks_)).first->second;
+    it = route_.emplace(rx, Route{&tag}).first;
+    it->second.id = &it->first;
+  }
+  if (last_route_) last_route_->next = &it->second;
+  return *(last_route_ = &it->second);
 }
 
 void DtdoaEngine::push(const Record& r, std::vector<Record>& out) {
   const auto* rx = std::get_if<RxRecord>(&r);
   if (!rx) return;
-  auto it = route_.find(rx->rx);  // one lookup per record: a tag's pipeline, or an anchor
-  if (it == route_.end()) {
-    DtdoaTag& tag = tags_.emplace(rx->rx, DtdoaTag(rx->rx, site_, opts_, anchor_clocks_)).first->second;
-    it = route_.emplace(rx->rx, &tag).first;
-  }
-  if (!it->second) return;  // only what tags hear
+  DtdoaTag* const tag = route(rx->rx).tag;  // a tag's pipeline, or null for an anchor
+  if (!tag) return;  // only what tags hear
   // Every tag hears the same broadcast, so consecutive records mostly share their sender.
   if (!StringEq::same(rx->tx, last_tx_)) {
     last_tx_ = rx->tx;
     last_tx_index_ = site_->find(rx->tx);
   }
-  it->second->push(decode_frame(*rx, last_tx_index_), out);
+  tag->push(decode_frame(*rx, last_tx_index_), out);
 }
 
 void DtdoaEngine::flush(std::vector<Record>& out) {

@@ -8,7 +8,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <algorithm>
+#include <array>
+#include <cstdio>
 #include <map>
+#include <random>
 
 #include "uwb/io/scenario.hpp"
 #include "uwb/sim/simulator.hpp"
@@ -413,6 +417,72 @@ TEST(Dtdoa, FastPathGivesTheRecordPathsFixesAndDifferences) {
   }
   for (const auto& [id, v] : pos) EXPECT_EQ(next_pos[id], v.size()) << id;
   for (const auto& [id, v] : td) EXPECT_EQ(next_td[id], v.size()) << id;
+}
+
+// DtdoaEngine routes each record by its receiver, checking first the receiver that followed
+// the last one last time: any order of a broadcast's receivers must give every tag the same
+// fixes. The stream as simulated (each broadcast heard by every tag in turn), each broadcast's
+// receivers shuffled, and every other broadcast's reversed, with tag P3 first heard after 1 s
+// (a route added mid-stream) in all three. (Moving a tag's records past another broadcast does
+// change fixes, by centimetres while the fits are young: the tags share the anchors' clock
+// fits, and each fit takes a relay from whichever tag hears it first.)
+TEST(Dtdoa, EngineRoutesEveryArrivalOrderAlike) {
+  const std::uint64_t seed = 23;
+  std::printf("[ seed     ] %llu\n", static_cast<unsigned long long>(seed));
+  const sim::Scenario s = lab("hanyang", 0.45e-9, 3, seed);
+  std::vector<Record> recs;
+  for (const Record& r : simulate(s)) {
+    const auto* rx = std::get_if<RxRecord>(&r);
+    if (!rx || rx->rx != "P3" || rx->t >= 1.0) recs.push_back(r);
+  }
+  const Site site = site_of(s);
+  using Track = std::map<std::string, std::vector<std::array<double, 4>>>;
+  const auto run_engine = [&](const std::vector<Record>& in) {
+    DtdoaEngine engine(site, {});
+    std::vector<Record> out;
+    for (const Record& r : in) engine.push(r, out);
+    engine.flush(out);
+    Track tr;
+    for (const Record& r : out)
+      if (const auto* p = std::get_if<PositionRecord>(&r)) tr[p->id].push_back({p->t, p->x, p->y, p->z});
+    return tr;
+  };
+  const auto key = [](const Record& r) {
+    const auto* rx = std::get_if<RxRecord>(&r);
+    return rx ? rx->tx + "/" + std::to_string(rx->seq) : std::string();
+  };
+  std::vector<Record> shuffled = recs, reversed = recs;
+  std::mt19937_64 rng(seed);
+  bool flip = false;
+  for (std::size_t i = 0; i < recs.size();) {  // one broadcast: same sender and seq
+    std::size_t j = i + 1;
+    while (j < recs.size() && !key(recs[i]).empty() && key(recs[j]) == key(recs[i])) ++j;
+    const auto b = static_cast<std::ptrdiff_t>(i), e = static_cast<std::ptrdiff_t>(j);
+    std::shuffle(shuffled.begin() + b, shuffled.begin() + e, rng);
+    if (j > i + 1 && (flip = !flip)) std::reverse(reversed.begin() + b, reversed.begin() + e);
+    i = j;
+  }
+  const auto receiver = [](const Record& r) {
+    const auto* rx = std::get_if<RxRecord>(&r);
+    return rx ? rx->rx : std::string();
+  };
+  std::size_t moved = 0, flipped = 0;  // receivers no longer where the simulator put them
+  for (std::size_t i = 0; i < recs.size(); ++i) {
+    moved += receiver(shuffled[i]) != receiver(recs[i]);
+    flipped += receiver(reversed[i]) != receiver(recs[i]);
+  }
+  std::printf("[ route    ] %zu records: %zu receivers moved by the shuffle, %zu by the reversal\n", recs.size(),
+              moved, flipped);
+  ASSERT_GT(moved, recs.size() / 4);
+  ASSERT_GT(flipped, recs.size() / 4);
+  const Track a = run_engine(recs), b = run_engine(shuffled), c = run_engine(reversed);
+  ASSERT_EQ(a.size(), 3u);
+  for (const auto& [id, v] : a) std::printf("[ route    ] %s: %zu fixes\n", id.c_str(), v.size());
+  EXPECT_GT(a.at("P1").size(), 150u);
+  EXPECT_GT(a.at("P3").size(), 90u);  // heard for two of the three seconds
+  EXPECT_LT(a.at("P3").size(), a.at("P1").size());
+  EXPECT_EQ(a, b);
+  EXPECT_EQ(a, c);
 }
 
 // A warm start from the last fix can land in the wrong basin (in 3-D under this array, the

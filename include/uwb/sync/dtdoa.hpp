@@ -240,8 +240,19 @@ class DtdoaEngine {
   std::map<std::string, DtdoaTag, std::less<>> tags_;  // ordered: flush and per_tag by id
   std::shared_ptr<DtdoaAnchorClocks> anchor_clocks_;   // shared by every tag
   // The per-record routing by receiver id: a tag's pipeline, or null for a site anchor (map
-  // nodes do not move).
-  std::unordered_map<std::string, DtdoaTag*, StringHash, StringEq> route_;
+  // nodes do not move). Each entry remembers the receiver whose record followed its own last
+  // time: a stream repeats its order (every tag hears one broadcast after another, or each
+  // tag's records come in a burst), so the next receiver is nearly always the one
+  // remembered, or the same, and a comparison of a few bytes replaces the hash lookup.
+  struct Route {
+    DtdoaTag* tag = nullptr;
+    const std::string* id = nullptr;  // the map's key
+    Route* next = nullptr;            // who came after this receiver last time
+  };
+  std::unordered_map<std::string, Route, StringHash, StringEq> route_;
+  Route* last_route_ = nullptr;  // the receiver of the last rx record
+  Route& route(const std::string& rx);         // the remembered order, else ...
+  Route& route_lookup(const std::string& rx);  // ... the map (adding a new tag)
   std::string last_tx_;        // the sender of the last record routed ...
   int last_tx_index_ = -1;     // ... and its site index
 };
