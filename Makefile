@@ -34,7 +34,7 @@ deps:
 # gtest's and Eigen's templates. A plain cmake configure keeps one object per test source, so a
 # test that misses an include still fails there.
 build: deps
-	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release -DUWB_WERROR=ON -DUWB_UNITY_TESTS=ON $(CMAKE_ARGS)
+	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release -DUWB_WERROR=ON -DUWB_UNITY_TESTS=ON -DUWB_UNITY_APP=ON $(CMAKE_ARGS)
 	cmake --build $(BUILD) -j $(JOBS)
 
 # The sanitizer run comes first so that the main suite's ctest summary closes the output. Its

@@ -363,7 +363,7 @@ int run_fit(const FitArgs& a) {
 
 // ---- registration ---------------------------------------------------------------------------
 
-static Command cmd{
+const Command kHanyang{
     "hanyang", "Hanyang outdoor UWB dataset: evaluate, run our pipeline, fit the channel",
     [](CLI::App& sub, int& exit_code) {
       sub.require_subcommand(1);

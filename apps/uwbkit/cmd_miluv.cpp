@@ -664,7 +664,7 @@ int run_relative(const RelativeArgs& a) {
   return rm.empty() ? kExitFailure : kExitOk;
 }
 
-static Command cmd{
+const Command kMiluv{
     "miluv",
     "MILUV dataset: passive-listening range differences and DS-TWR ranges against mocap",
     [](CLI::App& sub, int& exit_code) {

@@ -1,6 +1,7 @@
 // uwbkit: the command line. Each subcommand lives in its own cmd_<name>.cpp and registers
 // itself in the command registry (command.hpp); main builds the CLI, runs the chosen one and
 // turns errors into one clear line and a non-zero exit code.
+#include <algorithm>
 #include <exception>
 #include <iostream>
 
@@ -26,7 +27,12 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("uwbkit ") + UWBKIT_VERSION);
   app.require_subcommand(1);
   int exit_code = kExitOk;
-  for (auto& c : command_registry()) {
+  // By name: registration order is static initialisation order, which the build decides
+  // (link order; unity builds, UWB_UNITY_APP).
+  auto& commands = command_registry();
+  std::sort(commands.begin(), commands.end(),
+            [](const CommandEntry& a, const CommandEntry& b) { return a.name < b.name; });
+  for (auto& c : commands) {
     CLI::App* sub = app.add_subcommand(c.name, c.description);
     c.setup(*sub, exit_code);
   }
