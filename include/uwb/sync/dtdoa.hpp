@@ -59,9 +59,10 @@ struct DtdoaOptions {
   double sigma_m = 0.135;
   /// dim, known height, iterations. The step tolerance defaults to 0.1 mm, not the solver's
   /// 1 nm: a DW1000 tick is 4.7 mm of light, and Newton's last step squares the error. In
-  /// uwb_dtdoa_rate (100 tags, 10 s) the fixes are then within 4 um of those solved to a 1 nm
-  /// step, with 1.4 solver iterations fewer per fix; a 1 mm step moved a few fixes by metres
-  /// (a slightly different fix starts the next solve in another basin).
+  /// uwb_dtdoa_rate (200 tags, 5 s) the fixes are then within 0.3 um of those solved to a 1 nm
+  /// step, with 1.3 solver iterations fewer per fix. A 1 mm step moved a few fixes by metres
+  /// (a slightly different fix starts the next solve in another basin) and, with that fixed,
+  /// let a degenerate three-difference cycle stop early enough to pass the gates (benchmarks.md).
   solve::Options solver{.step_tolerance_m = 1e-4};
   int min_differences = 3;            ///< fewer in a cycle: no fix (needs dim differences at least)
   double max_speed_mps = 10;          ///< a fix implying more since the last one is rejected
