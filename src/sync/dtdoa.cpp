@@ -113,6 +113,7 @@ void validate(const DtdoaOptions& o, const Site& site) {
   if (o.min_differences < 2) fail("min_differences", "must be >= 2");
   if (!(o.max_speed_mps > 0)) fail("max_speed_mps", "must be > 0");
   if (!(o.max_rms_residual > 0)) fail("max_rms_residual", "must be > 0");
+  if (!(o.max_pdop > 0)) fail("max_pdop", "must be > 0");
   if (!(o.min_sync_span_s >= 0)) fail("min_sync_span_s", "must be >= 0");
   if (!(o.max_z_outside_m > 0)) fail("max_z_outside_m", "must be > 0");
   if (const std::string e = o.solver.validate(); !e.empty()) fail("solver." + e, "invalid");
@@ -387,10 +388,12 @@ struct DtdoaTag::Impl {
     }
     const Vec3& p_ref = site.anchors[static_cast<std::size_t>(r.node)].p_world;
     const Vec3* start = have_fix ? &last_p : nullptr;  // the last fix: a Newton step or two
+    const double max_cov_trace = (o.max_pdop * o.sigma_m) * (o.max_pdop * o.sigma_m);
     // Status, residual and (3-D) the mirror branch under a flat array.
     const auto plausible = [&](const Solved& x) {
       const double rms = std::sqrt(x.cost / static_cast<double>(obs.size()));
       if (x.status != SolveStatus::kOk || rms > o.max_rms_residual) return false;
+      if (!(x.cov.trace() <= max_cov_trace)) return false;  // PDoP above max_pdop
       return o.solver.dim != 3 || (x.p_world.z() >= z_min - o.max_z_outside_m &&
                                    x.p_world.z() <= z_max + o.max_z_outside_m);
     };

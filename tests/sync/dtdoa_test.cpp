@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <array>
 #include <cstdio>
+#include <limits>
 #include <map>
 #include <random>
 
@@ -358,6 +359,44 @@ TEST(Dtdoa, PacketLossAndARebootKeepAvailabilityAndAccuracy) {
 
 // The fast path (decoded frames in, DtdoaFix out) is the record path without the records: the
 // same fixes, bit for bit, and the same differences as the tdoa records.
+// A cycle of three differences near a degenerate geometry (seed 12 with 20 % loss: tag P3 at
+// 0.3 s) solved to a 1 mm step stops 1.7 m off with a PDoP of 25,000, and its residual, height
+// and (covariance-widened) speed gates all pass. max_pdop rejects it: without the gate such a
+// fix comes out, with it none above the bound does, and the rejection is counted.
+TEST(Dtdoa, ANearDegenerateFixIsRejectedByItsPdop) {
+  const std::uint64_t seed = 12;
+  std::printf("[ seed     ] %llu\n", static_cast<unsigned long long>(seed));
+  const sim::Scenario s = lab("hanyang", 0.45e-9, 10, seed, 0.2);
+  std::vector<Record> recs = simulate(s);
+  jump_clock(recs, "A2", 5, 555555555);
+  const Site site = site_of(s);
+  const auto worst_pdop = [&](double max_pdop, DtdoaCounters& totals) {
+    DtdoaOptions o;
+    o.solver.step_tolerance_m = 1e-3;
+    o.max_pdop = max_pdop;
+    DtdoaEngine engine(site, o);
+    std::vector<Record> out;
+    for (const Record& r : recs) engine.push(r, out);
+    engine.flush(out);
+    double worst = 0;
+    for (const Record& r : out)
+      if (const auto* p = std::get_if<PositionRecord>(&r)) worst = std::max(worst, p->pdop.value_or(0));
+    totals = engine.totals();
+    return worst;
+  };
+  DtdoaCounters open, gated;
+  const double ungated = worst_pdop(std::numeric_limits<double>::infinity(), open);
+  const double with_gate = worst_pdop(DtdoaOptions{}.max_pdop, gated);
+  std::printf("[ pdop     ] worst PDoP %.0f without the gate (%llu fixes), %.1f with it (%llu fixes, %llu rejected)\n",
+              ungated, static_cast<unsigned long long>(open.fixes), with_gate,
+              static_cast<unsigned long long>(gated.fixes), static_cast<unsigned long long>(gated.rejected_fixes));
+  EXPECT_GT(ungated, 1000.0);
+  EXPECT_LT(with_gate, DtdoaOptions{}.max_pdop);
+  EXPECT_GT(gated.rejected_fixes, open.rejected_fixes);
+  EXPECT_LT(gated.fixes, open.fixes);
+  EXPECT_THROW(DtdoaEngine(site, DtdoaOptions{.max_pdop = 0}), std::invalid_argument);
+}
+
 TEST(Dtdoa, FastPathGivesTheRecordPathsFixesAndDifferences) {
   const std::uint64_t seed = 21;
   SCOPED_TRACE("seed " + std::to_string(seed));

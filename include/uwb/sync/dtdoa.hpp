@@ -67,6 +67,11 @@ struct DtdoaOptions {
   int min_differences = 3;            ///< fewer in a cycle: no fix (needs dim differences at least)
   double max_speed_mps = 10;          ///< a fix implying more since the last one is rejected
   double max_rms_residual = 4;        ///< whitened RMS residual above this: rejected
+  /// A fix whose PDoP (sqrt(trace cov) / sigma_m) is above this is rejected: near a degenerate
+  /// geometry (three differences in 3-D, the anchors nearly coplanar with the tag) the solve can
+  /// stop metres off with a covariance that says so, and the speed gate, widened by that
+  /// covariance, would let it through.
+  double max_pdop = 100;
   /// 3-D fixes more than this below the lowest or above the highest anchor are rejected (the
   /// mirror branch of a TDoA solution under a flat array lands metres below the floor).
   double max_z_outside_m = 2.5;
