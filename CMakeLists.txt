@@ -24,6 +24,7 @@ option(UWB_BUILD_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 option(UWB_BUILD_EXAMPLES "Build the examples (examples/)" ${UWB_TOP_LEVEL})
 option(UWB_UNITY_TESTS "Compile each test binary as a unity build (make test; cmake/UwbTargets.cmake)" OFF)
 option(UWB_UNITY_APP "Compile the uwbkit command line as a unity build (make build; apps/uwbkit)" OFF)
+option(UWB_UNITY_LIBS "Compile each library as one unity source (make test's sanitizer build; cmake/UwbTargets.cmake)" OFF)
 
 include(GNUInstallDirs)
 list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)

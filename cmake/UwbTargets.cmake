@@ -27,6 +27,15 @@ function(uwb_module)
   target_link_libraries(uwb_${M_NAME} PUBLIC ${M_DEPS} PRIVATE ${M_PRIVATE_DEPS})
   target_compile_features(uwb_${M_NAME} PUBLIC cxx_std_20)
   uwb_target_defaults(uwb_${M_NAME})
+  # UWB_UNITY_LIBS: the module's sources as one unity source. In make test's sanitizer build
+  # (-O0) parsing the shared headers dominates: src/io's twelve sources took 75.6 s of CPU one
+  # by one and 40.5 s together. At -O3 the optimiser dominates and it measured no faster, so
+  # the Release libraries stay the objects a plain build ships. A source that shares a
+  # file-local name with a neighbour compiles alone (SKIP_UNITY_BUILD_INCLUSION in its
+  # module's CMakeLists.txt).
+  if(UWB_UNITY_LIBS)
+    set_target_properties(uwb_${M_NAME} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)
+  endif()
   install(TARGETS uwb_${M_NAME} EXPORT uwbkitTargets
           ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
           LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
