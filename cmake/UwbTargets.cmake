@@ -52,8 +52,7 @@ function(uwb_test)
   uwb_target_defaults(${T_NAME})
   # UWB_UNITY_TESTS: a test binary's suites share unity sources, so gtest's and Eigen's headers
   # and templates are compiled once per batch instead of once per suite (about a third less
-  # compile time). Test binaries only: the libraries measured no faster as unity builds, and so
-  # their objects stay the ones a plain build ships.
+  # compile time). The libraries have their own option, UWB_UNITY_LIBS (uwb_module above).
   if(UWB_UNITY_TESTS)
     set_target_properties(${T_NAME} PROPERTIES UNITY_BUILD ON)
   endif()

@@ -296,6 +296,10 @@ struct DtdoaTag::Impl {
     if (ev != DtdoaEvent::kNone) emit(ev, record_fix, out);  // most frames close nothing
   }
 
+  /// PDoP relative to one arrival's sigma (thesis eq. (3.8) for the correlated differences),
+  /// from the trace of a fix's covariance: the fix's and the max_pdop gate's.
+  double pdop_of(double cov_trace) const { return std::sqrt(std::max(0.0, cov_trace)) / o.sigma_m; }
+
   /// Closes the open cycle into `fix` and `diffs` (the fast path; the record path wraps it).
   DtdoaEvent close(DtdoaFix& fix) {
     if (cycle == kNoCycle) return DtdoaEvent::kNone;
@@ -388,12 +392,11 @@ struct DtdoaTag::Impl {
     }
     const Vec3& p_ref = site.anchors[static_cast<std::size_t>(r.node)].p_world;
     const Vec3* start = have_fix ? &last_p : nullptr;  // the last fix: a Newton step or two
-    const double max_cov_trace = (o.max_pdop * o.sigma_m) * (o.max_pdop * o.sigma_m);
     // Status, residual and (3-D) the mirror branch under a flat array.
     const auto plausible = [&](const Solved& x) {
       const double rms = std::sqrt(x.cost / static_cast<double>(obs.size()));
       if (x.status != SolveStatus::kOk || rms > o.max_rms_residual) return false;
-      if (!(x.cov.trace() <= max_cov_trace)) return false;  // PDoP above max_pdop
+      if (pdop_of(x.cov.trace()) > o.max_pdop) return false;  // (a kOk covariance is finite)
       return o.solver.dim != 3 || (x.p_world.z() >= z_min - o.max_z_outside_m &&
                                    x.p_world.z() <= z_max + o.max_z_outside_m);
     };
@@ -437,8 +440,7 @@ struct DtdoaTag::Impl {
     fix.status = res.status;
     fix.n_used = static_cast<int>(obs.size());
     fix.iterations = res.iterations;
-    // PDoP relative to one arrival's sigma (thesis eq. (3.8) for the correlated differences).
-    fix.pdop = std::sqrt(std::max(0.0, cov_trace)) / o.sigma_m;
+    fix.pdop = pdop_of(cov_trace);
     if (o.track.enabled) {
       if (o.solver.dim == 3) track<3>(track3, fix);
       else track<2>(track2, fix);
