@@ -389,6 +389,19 @@ SolveStatus gn_impl(const Prepared& pr, const TdoaProblem& prob, const Options& 
         nu = 2.0;
         if ((to_point(pr, x) - pr.centroid).norm() > opts.max_distance_m)
           return SolveStatus::kDiverged;
+        // The chord stop (as FixedTdoa's): after a step of at most kChordSteps tolerances, its
+        // factorisation applied to the new gradient bounds the next step; below half the
+        // tolerance that step is taken as the last, without a new Hessian or factorisation.
+        if (dx.norm() <= detail::kTdoaChordSteps * opts.step_tolerance_m && iterations < opts.max_iterations) {
+          Jw.noalias() = pr.W * J;
+          g.noalias() = Jw.transpose() * rw;
+          const VecX dc = ldlt.solve(g);
+          if (dc.norm() < 0.5 * opts.step_tolerance_m && dc.allFinite()) {
+            ++iterations;
+            x += dc;
+            return SolveStatus::kOk;
+          }
+        }
         break;
       }
       if (iterations >= opts.max_iterations) return SolveStatus::kMaxIterations;

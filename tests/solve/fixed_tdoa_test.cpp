@@ -339,6 +339,57 @@ TEST(FixedTdoa, WarmStartsOneFixNoiseAwayConvergeQuicklyAndToTheTightMinimum) {
   }
 }
 
+// At DTDoA's step tolerance (1e-4 m) most warm-started solves end on the chord stop of
+// gn_impl: the last short step's factorisation applied to the new gradient, taken as the final
+// step when under half the tolerance. Both solvers must take it at the same iterate (the same
+// iteration count and estimate to 1e-9 m), and it must end within the tolerance of the tight
+// minimum (seen: 3e-6 m). With the chord stop left out of the general path the estimates
+// differ by 3e-6 m and this fails (the iteration counts agree: the chord step counts as one,
+// like the final step under the tolerance it replaces).
+TEST(FixedTdoa, TheChordStopEndsBothSolversAlikeAndWithinTheTolerance) {
+  const unsigned seed = 20261222;
+  std::printf("[ seed     ] %u\n", seed);
+  RecordProperty("seed", std::to_string(seed));
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> ux(0.5, 11.5), uy(0.5, 8.5), uz(0.8, 2.0);
+  std::normal_distribution<double> n01(0, 1);
+  constexpr int kTags = 1000;
+  constexpr double kTol_m = 1e-4;
+  for (Mode m : {Mode::k3d, Mode::kKnownHeight}) {
+    Options loose = options(m), tight = options(m);
+    loose.step_tolerance_m = kTol_m;
+    int compared = 0, mismatches = 0;
+    double max_general = 0, max_tight = 0, max_cov = 0;
+    for (int t = 0; t < kTags; ++t) {
+      const Vec3 truth(ux(rng), uy(rng), uz(rng));
+      std::vector<double> noise;
+      for (std::size_t i = 0; i < kLab.size(); ++i) noise.push_back(0.1 * n01(rng));
+      const TdoaProblem pb = make(kLab, truth, m, 0, true, noise, std::vector<double>(kLab.size(), 0.1));
+      Vec3 start = expected(truth, m) + 0.3 * Vec3(n01(rng), n01(rng), n01(rng));
+      if (m == Mode::kKnownHeight) start.z() = kHeight_m;
+      const Result f = solve_tdoa(pb, loose, &start), g = solve_tdoa_general(pb, loose, &start);
+      const Result b = solve_tdoa(pb, tight, &start);
+      ASSERT_EQ(f.status, g.status) << name(m) << " case " << t;
+      if (f.status != SolveStatus::kOk || b.status != SolveStatus::kOk) continue;
+      ++compared;
+      mismatches += f.iterations != g.iterations;
+      max_general = std::max(max_general, (f.p_world - g.p_world).norm());
+      max_tight = std::max(max_tight, (f.p_world - b.p_world).norm());
+      // FixedTdoa's covariance is taken at the iterate before the last step (under kTol_m),
+      // the general path's after it (seen: up to 6e-4 relative).
+      max_cov = std::max(max_cov, (f.cov - g.cov).norm() / g.cov.norm());
+    }
+    std::printf("[ chord    ] %s: %d solves, %d with another iteration count, max |dp| fixed - general %.2e m, "
+                "to the 1 nm solve %.2e m, covariance %.1e relative\n",
+                name(m), compared, mismatches, max_general, max_tight, max_cov);
+    EXPECT_GE(compared, kTags * 99 / 100) << name(m);
+    EXPECT_LE(mismatches, compared / 100) << name(m);
+    EXPECT_LT(max_general, kAgree_m) << name(m);
+    EXPECT_LT(max_tight, kTol_m) << name(m);
+    EXPECT_LT(max_cov, 1e-3) << name(m);
+  }
+}
+
 TEST(FixedTdoa, ZeroAllocationsPerSolve) {
 #ifndef UWB_COUNT_MALLOC
   GTEST_SKIP() << "malloc not interposable here";

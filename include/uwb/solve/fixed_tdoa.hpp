@@ -18,6 +18,11 @@
 ///  - refinement: Levenberg-Marquardt with Marquardt's diagonal scaling on the whitened
 ///    differences, taking the exact (Newton) Hessian J^T C^-1 J - sum_i c_i (I - u_i u_i^T) /
 ///    rho_i whenever it is positive definite; cov = (J^T C^-1 J)^-1 at the estimate;
+///  - the chord stop: after an accepted step no longer than kTdoaChordSteps tolerances, that
+///    step's factorisation applied to the new gradient gives the next step to within about
+///    |step| / rho relative (the Hessian changes that little over it); when that chord step
+///    is under half the tolerance it is taken as the last one, which saves the final Hessian
+///    and factorisation a solve spends only to find its step below the tolerance;
 ///  - the same Options, statuses, iteration count and fallback points as solve_tdoa.
 /// solve_tdoa / solve_tdoa_linear route every problem that fits (fits()) through it, via
 /// solve_tdoa_fixed() below; FixedTdoa itself returns a FixedSolution and allocates nothing.
@@ -73,6 +78,9 @@ inline constexpr double kTdoaBacktrackMin = 0.1;
 inline constexpr double kTdoaCostRounding = 64 * std::numeric_limits<double>::epsilon();
 /// Chan's weight refresh passes of the closed form (solve_tdoa_linear).
 inline constexpr int kTdoaLinearPasses = 2;
+/// The chord stop of gn_impl (and of tdoa.cpp's) follows accepted steps of at most this many
+/// step tolerances: over 1 cm at DTDoA's 1e-4 m the Hessian changes by about 1 cm / rho.
+inline constexpr double kTdoaChordSteps = 100;
 }  // namespace detail
 
 template <int Dim, int MaxPairs = kFixedTdoaCapacity>
@@ -84,7 +92,6 @@ class FixedTdoa {
   using VecD = Eigen::Matrix<double, Dim, 1>;
   using MatD = Eigen::Matrix<double, Dim, Dim>;
   using VecN = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, MaxPairs, 1>;
-  using AnchorN = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor, MaxPairs, 3>;
   using Solution = FixedSolution<Dim>;
 
   /// True when the problem has the reference-shared form this class solves: no explicit
@@ -135,7 +142,6 @@ class FixedTdoa {
     if (m < Dim) return SolveStatus::kTooFewMeasurements;
     const int r = reference_of(pb);
     const auto sigma = [&](int i) { return pb.anchor_sigma_m.empty() ? 1.0 : pb.anchor_sigma_m[i]; };
-    resize(m);
     ref_ = frame(pb.anchors[r]);
     const double sr = sigma(r);
     s2ref_ = sr * sr;
@@ -145,11 +151,11 @@ class FixedTdoa {
       const auto& p = pb.pairs[k];
       const bool forward = p.a == r;  // d = d(p, b) - d(p, r)
       const int o = forward ? p.b : p.a;
-      a_.row(k) = frame(pb.anchors[o]).transpose();
-      sign_(k) = forward ? 1.0 : -1.0;
-      delta_(k) = forward ? p.ddiff_m : -p.ddiff_m;
+      set_anchor(k, frame(pb.anchors[o]));
+      sign_[k] = forward ? 1.0 : -1.0;
+      hd_[k] = forward ? p.ddiff_m : -p.ddiff_m;
       const double s = sigma(o);
-      winv_(k) = 1.0 / (s * s);
+      hw_[k] = 1.0 / (s * s);
     }
     return finish_load(m, c / na);
   }
@@ -164,14 +170,15 @@ class FixedTdoa {
   }
 
   /// Takes `opts` for the loads that follow without options (a pipeline solving many problems
-  /// alike validates them once). kInvalidInput when they fail validate().
+  /// alike validates them once; options equal to those held are not validated again).
+  /// kInvalidInput when they fail validate().
   SolveStatus set_options(const Options& opts) {
-    const SolveStatus s = load_options(opts);
-    options_loaded_ = s == SolveStatus::kOk;
-    return s;
+    if (options_loaded_ && opts == options_) return SolveStatus::kOk;
+    return load_options(opts);
   }
 
-  /// load() with the options of the last successful set_options (kInvalidInput if none).
+  /// load() with the options last taken, by set_options or a load with options (kInvalidInput
+  /// if none, or if the last ones failed validate()).
   SolveStatus load(const Vec3& reference, double reference_sigma_m, std::span<const FixedTdoaObs> obs) {
     m_ = 0;
     if (!options_loaded_) return SolveStatus::kInvalidInput;
@@ -184,17 +191,17 @@ class FixedTdoa {
         return SolveStatus::kInvalidInput;
     if (MaxPairs != Eigen::Dynamic && m > MaxPairs) return SolveStatus::kInvalidInput;
     if (m < Dim) return SolveStatus::kTooFewMeasurements;
-    resize(m);
     ref_ = frame(reference);
     s2ref_ = reference_sigma_m * reference_sigma_m;
     Vec3 c = ref_;
     for (int k = 0; k < m; ++k) {
       const FixedTdoaObs& o = obs[static_cast<std::size_t>(k)];
-      a_.row(k) = frame(o.anchor).transpose();
-      c += a_.row(k).transpose();
-      sign_(k) = 1.0;
-      delta_(k) = o.ddiff_m;
-      winv_(k) = 1.0 / (o.sigma_m * o.sigma_m);
+      const Vec3 a = frame(o.anchor);
+      set_anchor(k, a);
+      c += a;
+      sign_[k] = 1.0;
+      hd_[k] = o.ddiff_m;
+      hw_[k] = 1.0 / (o.sigma_m * o.sigma_m);
     }
     return finish_load(m, c / (m + 1));
   }
@@ -211,7 +218,7 @@ class FixedTdoa {
   /// Residual (measured - predicted) of difference k at x, in the sign it was loaded with.
   double residual(int k, const VecD& x) const {
     const Vec3 p = to_world(x);
-    return sign_(k) * (delta_(k) - ((p - a_.row(k).transpose()).norm() - (p - ref_).norm()));
+    return sign_[k] * (hd_[k] - ((p - anchor(k)).norm() - (p - ref_).norm()));
   }
 
   /// The closed form only (solve_tdoa_linear): iterations == 0.
@@ -253,7 +260,9 @@ class FixedTdoa {
   using VecD1 = Eigen::Matrix<double, Dim + 1, 1>;
   using MatD1 = Eigen::Matrix<double, Dim + 1, Dim + 1>;
 
+  /// Takes valid options into the members below (and options_); kInvalidInput otherwise.
   SolveStatus load_options(const Options& opts) {
+    options_loaded_ = false;
     if (!opts.validate().empty()) return SolveStatus::kInvalidInput;
     UWB_CHECK(opts.dim == Dim, "FixedTdoa: opts.dim must equal Dim");
     max_iterations_ = opts.max_iterations;
@@ -263,14 +272,17 @@ class FixedTdoa {
     rcond_min_ = opts.degenerate_rcond;
     planar_ = Dim == 2 && !opts.known_height_m;
     z_fixed_ = Dim == 2 && opts.known_height_m ? *opts.known_height_m : 0.0;
+    options_ = opts;
+    options_loaded_ = true;
     return SolveStatus::kOk;
   }
 
-  void resize(int m) {
-    a_.resize(m, 3);
-    sign_.resize(m);
-    delta_.resize(m);
-    winv_.resize(m);
+  /// Anchor k of the loaded problem (measurement frame).
+  Vec3 anchor(int k) const { return Vec3(hx_[k], hy_[k], hz_[k]); }
+  void set_anchor(int k, const Vec3& a) {
+    hx_[k] = a.x();
+    hy_[k] = a.y();
+    hz_[k] = a.z();
   }
 
   /// The measurement frame of the general path: planar mode drops the anchors' z.
@@ -279,19 +291,13 @@ class FixedTdoa {
   SolveStatus finish_load(int m, const Vec3& centroid) {
     centroid_ = centroid;
     if (Dim == 2) centroid_.z() = z_fixed_;
-    for (int k = 0; k < m; ++k) {
-      hx_[k] = a_(k, 0);
-      hy_[k] = a_(k, 1);
-      hz_[k] = a_(k, 2);
-      hd_[k] = delta_(k);
-      hw_[k] = winv_(k);
-    }
     mp_ = (m + 1) & ~1;
     if (mp_ > m) {  // the pad: weightless, far from any tag
       hx_[m] = hy_[m] = hz_[m] = 1e6;
       hd_[m] = hw_[m] = 0;
     }
-    wsum_ = winv_.sum();
+    wsum_ = 0;
+    for (int k = 0; k < m; ++k) wsum_ += hw_[k];
     c_ = 1.0 / (1.0 / s2ref_ + wsum_);
     m_ = m;
     return SolveStatus::kOk;
@@ -310,7 +316,7 @@ class FixedTdoa {
     {
       double ncol = 0, ccol = 0;
       for (int k = 0; k < m_; ++k) {
-        const double w = winv_(k);
+        const double w = hw_[k];
         ncol = std::max(ncol, w - c_ * w * w + c_ * w * (wsum_ - w));
         ccol = std::max(ccol, m_ * s2ref_ + 1.0 / w);
       }
@@ -321,10 +327,10 @@ class FixedTdoa {
     Eigen::Matrix<double, Eigen::Dynamic, Dim + 1, Eigen::RowMajor, MaxPairs, Dim + 1> G(m_, Dim + 1);
     VecN h(m_), bscale(m_);
     for (int k = 0; k < m_; ++k) {
-      const Vec3 b = a_.row(k).transpose() - ref_;
+      const Vec3 b = anchor(k) - ref_;
       G.row(k).template head<Dim>() = 2.0 * b.template head<Dim>().transpose();
-      G(k, Dim) = 2.0 * delta_(k);
-      h(k) = b.squaredNorm() - delta_(k) * delta_(k) - (Dim == 2 ? 2.0 * b.z() * cz : 0.0);
+      G(k, Dim) = 2.0 * hd_[k];
+      h(k) = b.squaredNorm() - hd_[k] * hd_[k] - (Dim == 2 ? 2.0 * b.z() * cz : 0.0);
       bscale(k) = 1.0;
     }
     const VecD aref = ref_.template head<Dim>();
@@ -345,7 +351,7 @@ class FixedTdoa {
       VecD1 Gv = VecD1::Zero(), Gh = VecD1::Zero();
       double vh = 0;
       for (int k = 0; k < m_; ++k) {
-        const double v = winv_(k) / bscale(k), u = v / bscale(k);
+        const double v = hw_[k] / bscale(k), u = v / bscale(k);
         const VecD1 gk = G.row(k).transpose();
         N1.noalias() += (u * gk) * gk.transpose();
         Gh += (u * h(k)) * gk;
@@ -393,7 +399,7 @@ class FixedTdoa {
       if (!std::isfinite(best_cost)) break;
       const Vec3 p = to_world(best);
       for (int k = 0; k < m_; ++k)
-        bscale(k) = std::max(detail::kTdoaMinWeightRange_m, (p - a_.row(k).transpose()).norm());
+        bscale(k) = std::max(detail::kTdoaMinWeightRange_m, (p - anchor(k)).norm());
     }
     if (!std::isfinite(best_cost)) return SolveStatus::kDegenerateGeometry;
     x = best;
@@ -530,6 +536,7 @@ class FixedTdoa {
     double cost = pts[0].cost;
     double lambda = lambda0_, nu = 2.0;
     const double step_tol2 = step_tol_ * step_tol_, max_d2 = max_distance_ * max_distance_;
+    const double chord_max2 = detail::kTdoaChordSteps * detail::kTdoaChordSteps * step_tol2;
     iterations = 0;
     for (int it = 0; it < max_iterations_; ++it) {
       const MatD& N = pts[cur].N;
@@ -575,6 +582,17 @@ class FixedTdoa {
           lambda = std::max(lambda / 3.0, 1e-15);
           nu = 2.0;
           if ((to_world(x) - centroid_).squaredNorm() > max_d2) return SolveStatus::kDiverged;
+          // The chord stop (file comment): a short step's factorisation, applied to the new
+          // gradient, gives the next step; under half the tolerance it is the last one.
+          if (dx.squaredNorm() <= chord_max2 && iterations < max_iterations_) {
+            const VecD dc = detail::cholesky_solve(L, trial.g);
+            if (dc.squaredNorm() < 0.25 * step_tol2 && detail::all_finite(dc)) {
+              ++iterations;
+              x += dc;
+              if (last) *last = LastIterate{true, trial.N, cost};
+              return SolveStatus::kOk;
+            }
+          }
           break;
         }
         if (iterations >= max_iterations_) return SolveStatus::kMaxIterations;
@@ -654,11 +672,11 @@ class FixedTdoa {
     return out;
   }
 
-  AnchorN a_;                 // the other anchors, measurement frame
-  VecN sign_, delta_, winv_;  // pair sign (+1: a = reference), d(p, a_k) - d(p, ref), 1 / s_k^2
-  // The same as plain arrays for evaluate_point's loop: anchor x, y, z, delta, 1 / s_k^2,
-  // padded to mp_ (even) entries.
+  // The loaded problem as plain arrays (evaluate_point's loop takes them two at a time): the
+  // other anchors' x, y, z (measurement frame), delta_k = d(p, a_k) - d(p, ref) and 1 / s_k^2,
+  // padded to mp_ (even) entries; and each pair's sign (+1: a = reference).
   alignas(16) double hx_[kPadded], hy_[kPadded], hz_[kPadded], hd_[kPadded], hw_[kPadded];
+  double sign_[kPadded];
   int mp_ = 0;
   Vec3 ref_ = Vec3::Zero(), centroid_ = Vec3::Zero();
   double s2ref_ = 1, wsum_ = 0, c_ = 0;
@@ -668,6 +686,7 @@ class FixedTdoa {
   bool planar_ = false;
   double z_fixed_ = 0;
   bool options_loaded_ = false;
+  Options options_;  // what set_options last took (options_loaded_)
 };
 
 /// solve_tdoa through FixedTdoa<opts.dim, kFixedTdoaCapacity> when FixedTdoa::fits(problem)

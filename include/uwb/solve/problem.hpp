@@ -55,6 +55,8 @@ struct Options {
 
   /// Empty when valid, otherwise "field: rule" for the first broken field.
   std::string validate() const;
+
+  bool operator==(const Options&) const = default;
 };
 
 /// Loss functions of the robust solver.
