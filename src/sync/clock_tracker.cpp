@@ -21,19 +21,23 @@ ClockTracker::ClockTracker(ClockTrackerOptions opts)
       window_ticks_(opts.window_s / kDwTick_s),
       max_gap_ticks_(opts.max_gap_s / kDwTick_s) {}
 
-void ClockTracker::push_back(const Pair& p) {
-  if (static_cast<std::size_t>(n_) == ring_.size()) {  // full (or empty): double, re-linearised
-    std::vector<Pair> grown(ring_.empty() ? 16 : 2 * ring_.size());
-    for (std::size_t i = 0; i < static_cast<std::size_t>(n_); ++i)
-      grown[i] = ring_[(head_ + i) & (ring_.size() - 1)];
-    ring_.swap(grown);
-    head_ = 0;
-  }
+// push_back, pop_front and refit run on every pair a tracker takes (twice a DTDoA cycle for
+// each tag's own clock): inline, with the ring's growth out of line.
+void ClockTracker::grow() {  // full (or empty): double, re-linearised
+  std::vector<Pair> grown(ring_.empty() ? 16 : 2 * ring_.size());
+  for (std::size_t i = 0; i < static_cast<std::size_t>(n_); ++i)
+    grown[i] = ring_[(head_ + i) & (ring_.size() - 1)];
+  ring_.swap(grown);
+  head_ = 0;
+}
+
+[[gnu::always_inline]] inline void ClockTracker::push_back(const Pair& p) {
+  if (static_cast<std::size_t>(n_) == ring_.size()) [[unlikely]] grow();
   ring_[(head_ + static_cast<std::size_t>(n_)) & (ring_.size() - 1)] = p;
   ++n_;
 }
 
-void ClockTracker::pop_front() noexcept {
+[[gnu::always_inline]] inline void ClockTracker::pop_front() noexcept {
   head_ = (head_ + 1) & (ring_.size() - 1);
   --n_;
 }
@@ -46,6 +50,16 @@ void ClockTracker::reset() {
   rate_ = 1;
   inv_rate_ = 1;
   intercept_ = 0;
+}
+
+[[gnu::always_inline]] inline void ClockTracker::refit() {
+  // Least squares y = intercept + rate x from the running sums (centred: var and cov).
+  const double n = static_cast<double>(n_);
+  const double mx = sx_ / n, my = sy_ / n;
+  const double vxx = sxx_ - n * mx * mx, vxy = sxy_ - n * mx * my;
+  rate_ = vxx > 0 ? vxy / vxx : 1.0;
+  inv_rate_ = 1.0 / rate_;
+  intercept_ = (my + ref_y_) - rate_ * (mx + ref_x_);
 }
 
 bool ClockTracker::add(std::int64_t remote, std::int64_t local) {
@@ -131,15 +145,6 @@ void ClockTracker::rebuild_sums() {
   }
 }
 
-void ClockTracker::refit() {
-  // Least squares y = intercept + rate x from the running sums (centred: var and cov).
-  const double n = static_cast<double>(n_);
-  const double mx = sx_ / n, my = sy_ / n;
-  const double vxx = sxx_ - n * mx * mx, vxy = sxy_ - n * mx * my;
-  rate_ = vxx > 0 ? vxy / vxx : 1.0;
-  inv_rate_ = 1.0 / rate_;
-  intercept_ = (my + ref_y_) - rate_ * (mx + ref_x_);
-}
 
 double ClockTracker::local_of(std::int64_t remote) const noexcept {
   const double x = last_x_ + static_cast<double>(diff(remote, last_remote_));

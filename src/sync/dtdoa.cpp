@@ -53,7 +53,13 @@ void DtdoaCounters::add(const DtdoaCounters& o) {
 
 DtdoaFrame decode_frame(const RxRecord& r, const Site& site) { return decode_frame(r, site.find(r.tx)); }
 
-DtdoaFrame decode_frame(const RxRecord& r, int tx_index) {
+namespace {
+
+DtdoaFrame decode_general(const RxRecord& r, int tx_index);
+
+/// decode_frame, inline where a record is routed (DtdoaEngine::push, DtdoaTag::push): a call
+/// per record cost about 15 instructions of saved registers alone.
+[[gnu::always_inline]] inline DtdoaFrame decode_inline(const RxRecord& r, int tx_index) {
   // An anchor's relay as the simulator and the readers produce it: exactly these five fields
   // (the payload is sorted by key). Checked in place: five 5-byte compares, no search; the
   // frame is then built in one go rather than zeroed first (about 20 instructions a record).
@@ -75,6 +81,10 @@ DtdoaFrame decode_frame(const RxRecord& r, int tx_index) {
                         .m_tx2 = v(4), .m_rx2 = v(1)};
     }
   }
+  return decode_general(r, tx_index);
+}
+
+DtdoaFrame decode_general(const RxRecord& r, int tx_index) {
   DtdoaFrame f;
   f.tx = tx_index;
   f.t = r.t;
@@ -97,6 +107,10 @@ DtdoaFrame decode_frame(const RxRecord& r, int tx_index) {
   f.relay2 = f.relay && (have & 24u) == 24u;
   return f;
 }
+
+}  // namespace
+
+DtdoaFrame decode_frame(const RxRecord& r, int tx_index) { return decode_inline(r, tx_index); }
 
 void validate(const DtdoaOptions& o, const Site& site) {
   const auto fail = [](const std::string& field, const std::string& rule) {
@@ -133,9 +147,8 @@ void validate(const DtdoaOptions& o, const Site& site) {
 DtdoaAnchorClocks::DtdoaAnchorClocks(std::size_t anchors, const ClockTrackerOptions& opts)
     : clocks_(anchors, ClockTracker(opts)), last_seq_(anchors, -1) {}
 
-std::uint64_t DtdoaAnchorClocks::feed(int k, const DtdoaFrame& f) {
+std::uint64_t DtdoaAnchorClocks::fit(int k, const DtdoaFrame& f) {
   const auto i = static_cast<std::size_t>(k);
-  if (!f.relay || f.m_seq == last_seq_[i]) return 0;
   last_seq_[i] = f.m_seq;
   ClockTracker& ck = clocks_[i];
   const std::uint64_t before = resets(ck);
@@ -295,6 +308,8 @@ struct DtdoaTag::Impl {
     const DtdoaEvent ev = push(f, record_fix);
     if (ev != DtdoaEvent::kNone) emit(ev, record_fix, out);  // most frames close nothing
   }
+  /// The same from an rx record sent by site anchor `tx_index` (DtdoaEngine's one call).
+  void push(const RxRecord& r, int tx_index, std::vector<Record>& out) { push(decode_inline(r, tx_index), out); }
 
   /// PDoP relative to one arrival's sigma (thesis eq. (3.8) for the correlated differences),
   /// from the trace of a fix's covariance: the fix's and the max_pdop gate's.
@@ -572,9 +587,7 @@ DtdoaTag::DtdoaTag(std::string id, std::shared_ptr<const Site> site, const Dtdoa
 DtdoaTag::~DtdoaTag() = default;
 DtdoaTag::DtdoaTag(DtdoaTag&&) noexcept = default;
 DtdoaTag& DtdoaTag::operator=(DtdoaTag&&) noexcept = default;
-void DtdoaTag::push(const RxRecord& r, std::vector<Record>& out) {
-  impl_->push(decode_frame(r, impl_->site), out);
-}
+void DtdoaTag::push(const RxRecord& r, std::vector<Record>& out) { impl_->push(r, impl_->site.find(r.tx), out); }
 void DtdoaTag::push(const DtdoaFrame& f, std::vector<Record>& out) { impl_->push(f, out); }
 void DtdoaTag::flush(std::vector<Record>& out) { impl_->close(out); }
 DtdoaEvent DtdoaTag::push(const DtdoaFrame& f, DtdoaFix& fix) { return impl_->push(f, fix); }
@@ -623,7 +636,7 @@ void DtdoaEngine::push(const Record& r, std::vector<Record>& out) {
     last_tx_ = rx->tx;
     last_tx_index_ = site_->find(rx->tx);
   }
-  tag->push(decode_frame(*rx, last_tx_index_), out);
+  tag->impl_->push(*rx, last_tx_index_, out);
 }
 
 void DtdoaEngine::flush(std::vector<Record>& out) {

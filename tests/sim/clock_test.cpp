@@ -8,6 +8,8 @@
 #include "messages.hpp"
 
 #include <cmath>
+#include <random>
+#include <string>
 #include <vector>
 
 namespace uwb::sim {
@@ -74,6 +76,36 @@ TEST(Clock, OnAirTruncationWrapsEvery67ms) {
   EXPECT_EQ(tick_diff(b, a, 32), 25);
   // On 40 bits the same two values are far apart: the on-air width matters.
   EXPECT_EQ(tick_diff(b, a, 40), 25 - static_cast<std::int64_t>(kDwOnAirModulus) + static_cast<std::int64_t>(kDwCounterModulus));
+}
+
+// signed_tick_diff against its definition, (a - b) mod 2^bits moved into [-2^(bits-1),
+// 2^(bits-1)), at both widths: the half-wrap edges, stamps outside the counter's range (only
+// the low bits count) and seeded random pairs.
+TEST(Clock, SignedTickDiffIsTheWrappedIntervalAtBothWidths) {
+  SCOPED_TRACE("seed " + std::to_string(kSeed));
+  for (const int bits : {40, 32}) {
+    SCOPED_TRACE("bits " + std::to_string(bits));
+    const std::int64_t mod = std::int64_t{1} << bits, half = mod / 2;
+    const auto reference = [&](std::int64_t a, std::int64_t b) {
+      std::int64_t d = (a - b) % mod;
+      if (d < 0) d += mod;
+      return d >= half ? d - mod : d;
+    };
+    EXPECT_EQ(signed_tick_diff(5, 3, bits), 2);
+    EXPECT_EQ(signed_tick_diff(3, 5, bits), -2);
+    EXPECT_EQ(signed_tick_diff(2, mod - 3, bits), 5);         // across the wrap
+    EXPECT_EQ(signed_tick_diff(mod - 3, 2, bits), -5);
+    EXPECT_EQ(signed_tick_diff(half - 1, 0, bits), half - 1);  // the largest forward interval
+    EXPECT_EQ(signed_tick_diff(half, 0, bits), -half);         // half a wrap counts as behind
+    EXPECT_EQ(signed_tick_diff(0, half, bits), -half);
+    EXPECT_EQ(signed_tick_diff(mod + 7, 7, bits), 0);          // only the low bits count
+    std::mt19937_64 rng(kSeed);
+    std::uniform_int_distribution<std::int64_t> stamp(-4 * mod, 4 * mod);
+    for (int i = 0; i < 10000; ++i) {
+      const std::int64_t a = stamp(rng), b = stamp(rng);
+      ASSERT_EQ(signed_tick_diff(a, b, bits), reference(a, b)) << a << " - " << b;
+    }
+  }
 }
 
 TEST(Clock, SkewRandomWalkGrowsAsSqrtTime) {

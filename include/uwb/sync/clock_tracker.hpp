@@ -85,6 +85,7 @@ class ClockTracker {
   const Pair& front() const noexcept { return ring_[head_]; }
   const Pair& back() const noexcept { return ring_[(head_ + static_cast<std::size_t>(n_) - 1) & (ring_.size() - 1)]; }
   void push_back(const Pair& p);
+  void grow();
   void pop_front() noexcept;
   // Running sums over the window, relative to (ref_x_, ref_y_), so a refit costs O(1); they
   // are rebuilt from the window every kRebuildEvery removals to shed rounding.

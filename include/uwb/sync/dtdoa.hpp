@@ -158,11 +158,16 @@ class DtdoaAnchorClocks {
   DtdoaAnchorClocks(std::size_t anchors, const ClockTrackerOptions& opts);
   /// Fits the relayed pairs of frame f from anchor k (a relay already fitted is skipped);
   /// returns the clock resets (jumps, gaps) it caused.
-  std::uint64_t feed(int k, const DtdoaFrame& f);
+  std::uint64_t feed(int k, const DtdoaFrame& f) {
+    // Inline: the tags of an engine all hear each relay, and all but the first skip it here.
+    if (!f.relay || f.m_seq == last_seq_[static_cast<std::size_t>(k)]) return 0;
+    return fit(k, f);
+  }
   const ClockTracker& operator[](std::size_t k) const { return clocks_[k]; }
   std::size_t size() const noexcept { return clocks_.size(); }
 
  private:
+  std::uint64_t fit(int k, const DtdoaFrame& f);  // a relay not fitted yet
   std::vector<ClockTracker> clocks_;
   std::vector<std::int64_t> last_seq_;
 };
@@ -200,6 +205,7 @@ class DtdoaTag {
   const std::string& id() const noexcept;
 
  private:
+  friend class DtdoaEngine;  // routes its records to Impl in one call
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
