@@ -170,8 +170,10 @@ std::atomic<std::uint64_t> next_tag_serial{1};
 
 struct DtdoaTag::Impl {
   // What the tag holds of one frame of the open cycle.
+  // A frame of the open cycle is held when its `open` equals the tag's `opened` (a count of
+  // the cycles opened), so a new cycle drops the last one's frames without clearing them.
   struct Heard {
-    bool have = false;
+    std::uint64_t open = 0;
     std::int64_t tx = 0, rx = 0;
     double t = 0;
   };
@@ -188,6 +190,9 @@ struct DtdoaTag::Impl {
   ClockTracker tag_clock;
   std::int64_t cycle = kNoCycle;
   std::vector<std::array<Heard, 2>> heard;
+  int n_anchors = 0;         // site.anchors.size()
+  std::uint64_t opened = 1;  // cycles opened, from 1 (Heard::open; a default Heard is stale)
+  bool have(const Heard& h) const { return h.open == opened; }
   DtdoaCounters c;
   // Last accepted fix, for the speed gate and the solver's start.
   bool have_fix = false;
@@ -205,7 +210,11 @@ struct DtdoaTag::Impl {
   };
   std::vector<Arrival> arrivals;
   std::vector<solve::FixedTdoaObs> obs;   // the cycle's differences against its reference
-  std::vector<DtdoaDifference> diffs;     // the same, as the caller sees them
+  // The same as the caller sees them (differences(), emit_tdoa), built from `arrivals` on
+  // first use: most cycles' are never read (records without tdoa, or the fast path's fixes).
+  mutable std::vector<DtdoaDifference> diffs;
+  mutable bool diffs_built = true;
+  std::ptrdiff_t diff_ref = -1;  // the reference in `arrivals` of the cycle closed last, or -1
   // The record path's fix: close fills every field emit reads whenever it returns kFix, so one
   // is kept rather than a DtdoaFix (about 300 bytes) zeroed for every frame.
   DtdoaFix record_fix;
@@ -245,6 +254,7 @@ struct DtdoaTag::Impl {
     if (!anchor_clocks) anchor_clocks = std::make_shared<DtdoaAnchorClocks>(n, o.anchor_sync);
     UWB_CHECK(anchor_clocks->size() == n, "DtdoaTag: shared anchor clocks of another site");
     heard.assign(n, {});
+    n_anchors = static_cast<int>(n);
     sigma2 = o.sigma_m / std::sqrt(2.0);
     obs.reserve(n);
     diffs.reserve(n);
@@ -268,7 +278,7 @@ struct DtdoaTag::Impl {
     ++c.frames;
     DtdoaEvent ev = DtdoaEvent::kNone;
     const int k = f.tx;
-    if (k < 0 || k >= static_cast<int>(site.anchors.size())) {
+    if (k < 0 || k >= n_anchors) {
       ++c.unknown_sender;
       return ev;
     }
@@ -285,14 +295,14 @@ struct DtdoaTag::Impl {
     if (cycle != kNoCycle && cyc > cycle) ev = close(fix);
     if (cycle == kNoCycle || cyc > cycle) {
       cycle = cyc;
-      for (auto& h : heard) h = {};
+      ++opened;  // every Heard of the last cycle is stale
     }
     Heard& h = heard[static_cast<std::size_t>(k)][static_cast<std::size_t>(part)];
-    if (h.have) {
+    if (have(h)) {
       ++c.duplicates;
       return ev;
     }
-    h = Heard{true, f.tx_ticks, f.rx_ticks, f.t};
+    h = Heard{opened, f.tx_ticks, f.rx_ticks, f.t};
     if (k == master) {
       const std::uint64_t before = resets(tag_clock);
       tag_clock.add(f.tx_ticks, f.rx_ticks);  // the tag's rate against the master, (2.42)
@@ -311,6 +321,27 @@ struct DtdoaTag::Impl {
   /// The same from an rx record sent by site anchor `tx_index` (DtdoaEngine's one call).
   void push(const RxRecord& r, int tx_index, std::vector<Record>& out) { push(decode_inline(r, tx_index), out); }
 
+  /// The differences of the cycle closed last, as close() took them into `obs` (the same
+  /// arithmetic, so the same values), with each pair's sigma.
+  const std::vector<DtdoaDifference>& differences() const noexcept {
+    if (!diffs_built) {
+      diffs.clear();  // reserved for every anchor: no allocation
+      if (diff_ref >= 0) {
+        const Arrival& r = arrivals[static_cast<std::size_t>(diff_ref)];
+        const auto sigma_of = [&](int parts) { return parts == 2 ? sigma2 : o.sigma_m; };
+        const double sr = sigma_of(r.parts);
+        for (std::size_t a = 0; a < arrivals.size(); ++a) {
+          if (static_cast<std::ptrdiff_t>(a) == diff_ref) continue;
+          const Arrival& x = arrivals[a];
+          const double sx = sigma_of(x.parts);
+          diffs.push_back({x.t, r.node, x.node, (x.reduced - r.reduced) * kDwTick_m, std::sqrt(sx * sx + sr * sr)});
+        }
+      }
+      diffs_built = true;
+    }
+    return diffs;
+  }
+
   /// PDoP relative to one arrival's sigma (thesis eq. (3.8) for the correlated differences),
   /// from the trace of a fix's covariance: the fix's and the max_pdop gate's.
   double pdop_of(double cov_trace) const { return std::sqrt(std::max(0.0, cov_trace)) / o.sigma_m; }
@@ -319,14 +350,15 @@ struct DtdoaTag::Impl {
   DtdoaEvent close(DtdoaFix& fix) {
     if (cycle == kNoCycle) return DtdoaEvent::kNone;
     ++c.cycles;
-    diffs.clear();
-    const std::size_t n = site.anchors.size();
+    diff_ref = -1;  // no differences until the arrivals below are in
+    diffs_built = false;
+    const auto n = static_cast<std::size_t>(n_anchors);
     const auto& hm = heard[static_cast<std::size_t>(master)];
-    if (!hm[0].have && !hm[1].have) ++c.no_master;  // counted; an anchor becomes the reference
+    if (!have(hm[0]) && !have(hm[1])) ++c.no_master;  // counted; an anchor becomes the reference
     // A master-time origin for the cycle: the master's TX stamp as heard, else as relayed.
     std::int64_t origin = 0;
-    if (hm[0].have || hm[1].have) {
-      origin = hm[0].have ? hm[0].tx : hm[1].tx;
+    if (have(hm[0]) || have(hm[1])) {
+      origin = have(hm[0]) ? hm[0].tx : hm[1].tx;
     } else if (relayed_origin_cycle == cycle) {
       origin = relayed_origin;
     } else {
@@ -351,7 +383,7 @@ struct DtdoaTag::Impl {
     double t_fix = 0;
     for (std::size_t k = 0; k < n; ++k) {
       const auto& hk = heard[k];
-      if (!hk[0].have && !hk[1].have) continue;
+      if (!have(hk[0]) && !have(hk[1])) continue;
       const bool is_master = static_cast<int>(k) == master;
       const ClockTracker& ck = (*anchor_clocks)[k];
       if (!is_master && (!ck.ready() || ck.span_s() < o.min_sync_span_s)) {
@@ -361,7 +393,7 @@ struct DtdoaTag::Impl {
       double sum = 0;
       int parts = 0;
       for (std::size_t p = 0; p < 2; ++p) {
-        if (!hk[p].have) continue;
+        if (!have(hk[p])) continue;
         if (!have_base) {
           base = hk[p].rx;
           have_base = true;
@@ -374,7 +406,7 @@ struct DtdoaTag::Impl {
         sum += rx - tx;
         ++parts;
       }
-      arrivals.push_back({static_cast<int>(k), sum / parts, parts, hk[0].have ? hk[0].t : hk[1].t});
+      arrivals.push_back({static_cast<int>(k), sum / parts, parts, have(hk[0]) ? hk[0].t : hk[1].t});
     }
     cycle = kNoCycle;
     if (arrivals.empty()) return DtdoaEvent::kCycle;
@@ -399,8 +431,8 @@ struct DtdoaTag::Impl {
       ++c.differences;
       const double sx = sigma_of(x.parts);
       obs.push_back({site.anchors[static_cast<std::size_t>(x.node)].p_world, ddiff, sx});
-      diffs.push_back({x.t, r.node, x.node, ddiff, std::sqrt(sx * sx + sigma_ref * sigma_ref)});
     }
+    diff_ref = static_cast<std::ptrdiff_t>(ref);
     if (static_cast<int>(obs.size()) < std::max(o.min_differences, o.solver.dim)) {
       ++c.too_few;
       return DtdoaEvent::kCycle;
@@ -551,7 +583,7 @@ struct DtdoaTag::Impl {
   void emit(DtdoaEvent ev, const DtdoaFix& fix, std::vector<Record>& out) const {
     if (ev == DtdoaEvent::kNone) return;
     if (o.emit_tdoa) {
-      for (const DtdoaDifference& d : diffs) {
+      for (const DtdoaDifference& d : differences()) {
         TdoaRecord tr;
         tr.t = d.t;
         tr.tag = id;
@@ -592,7 +624,7 @@ void DtdoaTag::push(const DtdoaFrame& f, std::vector<Record>& out) { impl_->push
 void DtdoaTag::flush(std::vector<Record>& out) { impl_->close(out); }
 DtdoaEvent DtdoaTag::push(const DtdoaFrame& f, DtdoaFix& fix) { return impl_->push(f, fix); }
 DtdoaEvent DtdoaTag::flush(DtdoaFix& fix) { return impl_->close(fix); }
-std::span<const DtdoaDifference> DtdoaTag::differences() const noexcept { return impl_->diffs; }
+std::span<const DtdoaDifference> DtdoaTag::differences() const noexcept { return impl_->differences(); }
 const DtdoaCounters& DtdoaTag::counters() const noexcept { return impl_->c; }
 const std::string& DtdoaTag::id() const noexcept { return impl_->id; }
 

@@ -32,6 +32,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "uwb/core/id_map.hpp"
 #include "uwb/core/records.hpp"
 #include "uwb/core/status.hpp"
 #include "uwb/filter/fix_tracker.hpp"
@@ -223,30 +224,8 @@ class DtdoaEngine {
   std::map<std::string, DtdoaCounters> per_tag() const;
 
  private:
-  /// FNV-1a, inline: device ids are a few bytes, where std::hash's out-of-line MurmurHash
-  /// costs more than the rest of a record's routing. Deliberately not noexcept: libstdc++ then
-  /// keeps each node's hash, so a lookup compares hashes before strings and never hashes a
-  /// node again to find where its bucket ends (about 10 % of the engine's routing per record).
-  struct StringHash {
-    using is_transparent = void;
-    std::size_t operator()(std::string_view s) const {
-      std::uint64_t h = 14695981039346656037ull;
-      for (const char ch : s) h = (h ^ static_cast<unsigned char>(ch)) * 1099511628211ull;
-      return static_cast<std::size_t>(h);
-    }
-  };
-  /// Equality for device ids, inline: a libc memcmp call costs more than comparing a few
-  /// bytes in place.
-  struct StringEq {
-    using is_transparent = void;
-    static bool same(std::string_view a, std::string_view b) noexcept {
-      if (a.size() != b.size()) return false;
-      for (std::size_t i = 0; i < a.size(); ++i)
-        if (a[i] != b[i]) return false;
-      return true;
-    }
-    bool operator()(std::string_view a, std::string_view b) const noexcept { return same(a, b); }
-  };
+  using StringHash = IdHash;
+  using StringEq = IdEq;
   std::shared_ptr<const Site> site_;  // shared with every tag
   DtdoaOptions opts_;
   std::map<std::string, DtdoaTag, std::less<>> tags_;  // ordered: flush and per_tag by id
