@@ -14,6 +14,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <random>
+#include <utility>
 #include <vector>
 
 #include "uwb/solve/tdoa.hpp"
@@ -293,6 +294,26 @@ TEST(FixedTdoa, DtdoaLoadEqualsProblemLoad) {
   EXPECT_EQ(tiny.load(kLab[0], -1.0, std::span(five).first(3), Options{}), SolveStatus::kInvalidInput);
 }
 
+// Warm starts as DTDoA makes them: a tag in the lab, per-anchor TOA noise of 0.1 m, and a
+// start one fix-noise away (0.3 m per axis; in the plane at the known height in 2-D).
+struct WarmStarts {
+  explicit WarmStarts(unsigned seed) : rng(seed) {}
+  static constexpr double kToaSigma_m = 0.1, kStartSigma_m = 0.3;
+  std::mt19937 rng;
+  std::uniform_real_distribution<double> ux{0.5, 11.5}, uy{0.5, 8.5}, uz{0.8, 2.0};
+  std::normal_distribution<double> n01{0, 1};
+  /// The next problem and its start.
+  std::pair<TdoaProblem, Vec3> next(Mode m) {
+    const Vec3 truth(ux(rng), uy(rng), uz(rng));
+    std::vector<double> noise;
+    for (std::size_t i = 0; i < kLab.size(); ++i) noise.push_back(kToaSigma_m * n01(rng));
+    TdoaProblem pb = make(kLab, truth, m, 0, true, noise, std::vector<double>(kLab.size(), kToaSigma_m));
+    Vec3 start = expected(truth, m) + kStartSigma_m * Vec3(n01(rng), n01(rng), n01(rng));
+    if (m == Mode::kKnownHeight) start.z() = kHeight_m;
+    return {std::move(pb), start};
+  }
+};
+
 // A DTDoA tag starts each solve from its last fix, one fix-noise from the new solution. A
 // Newton step that overshoots there is cut back by the line search of gn_impl (the minimum of
 // the parabola along it) rather than by raising the damping from 1e-3 several times over:
@@ -305,23 +326,15 @@ TEST(FixedTdoa, WarmStartsOneFixNoiseAwayConvergeQuicklyAndToTheTightMinimum) {
   const unsigned seed = 20261221;
   std::printf("[ seed     ] %u\n", seed);
   RecordProperty("seed", std::to_string(seed));
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> ux(0.5, 11.5), uy(0.5, 8.5), uz(0.8, 2.0);
-  std::normal_distribution<double> n01(0, 1);
+  WarmStarts warm(seed);
   constexpr int kTags = 3000;
-  constexpr double kToaSigma_m = 0.1, kStartSigma_m = 0.3;
   for (Mode m : {Mode::k3d, Mode::kKnownHeight}) {
     Options loose = options(m), tight = options(m);
     loose.step_tolerance_m = 1e-4;  // DtdoaOptions' solver step
     int solved = 0, long_solves = 0, longest = 0;
     double iterations = 0, max_dp = 0;
     for (int t = 0; t < kTags; ++t) {
-      const Vec3 truth(ux(rng), uy(rng), uz(rng));
-      std::vector<double> noise;
-      for (std::size_t i = 0; i < kLab.size(); ++i) noise.push_back(kToaSigma_m * n01(rng));
-      const TdoaProblem pb = make(kLab, truth, m, 0, true, noise, std::vector<double>(kLab.size(), kToaSigma_m));
-      Vec3 start = expected(truth, m) + kStartSigma_m * Vec3(n01(rng), n01(rng), n01(rng));
-      if (m == Mode::kKnownHeight) start.z() = kHeight_m;
+      const auto [pb, start] = warm.next(m);
       const Result a = solve_tdoa(pb, loose, &start), b = solve_tdoa(pb, tight, &start);
       if (a.status != SolveStatus::kOk || b.status != SolveStatus::kOk) continue;
       ++solved;
@@ -350,9 +363,7 @@ TEST(FixedTdoa, TheChordStopEndsBothSolversAlikeAndWithinTheTolerance) {
   const unsigned seed = 20261222;
   std::printf("[ seed     ] %u\n", seed);
   RecordProperty("seed", std::to_string(seed));
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> ux(0.5, 11.5), uy(0.5, 8.5), uz(0.8, 2.0);
-  std::normal_distribution<double> n01(0, 1);
+  WarmStarts warm(seed);
   constexpr int kTags = 1000;
   constexpr double kTol_m = 1e-4;
   for (Mode m : {Mode::k3d, Mode::kKnownHeight}) {
@@ -361,12 +372,7 @@ TEST(FixedTdoa, TheChordStopEndsBothSolversAlikeAndWithinTheTolerance) {
     int compared = 0, mismatches = 0;
     double max_general = 0, max_tight = 0, max_cov = 0;
     for (int t = 0; t < kTags; ++t) {
-      const Vec3 truth(ux(rng), uy(rng), uz(rng));
-      std::vector<double> noise;
-      for (std::size_t i = 0; i < kLab.size(); ++i) noise.push_back(0.1 * n01(rng));
-      const TdoaProblem pb = make(kLab, truth, m, 0, true, noise, std::vector<double>(kLab.size(), 0.1));
-      Vec3 start = expected(truth, m) + 0.3 * Vec3(n01(rng), n01(rng), n01(rng));
-      if (m == Mode::kKnownHeight) start.z() = kHeight_m;
+      const auto [pb, start] = warm.next(m);
       const Result f = solve_tdoa(pb, loose, &start), g = solve_tdoa_general(pb, loose, &start);
       const Result b = solve_tdoa(pb, tight, &start);
       ASSERT_EQ(f.status, g.status) << name(m) << " case " << t;
