@@ -145,7 +145,6 @@ void ClockTracker::rebuild_sums() {
   }
 }
 
-
 double ClockTracker::local_of(std::int64_t remote) const noexcept {
   const double x = last_x_ + static_cast<double>(diff(remote, last_remote_));
   const double y = intercept_ + rate_ * x;

@@ -169,9 +169,9 @@ std::atomic<std::uint64_t> next_tag_serial{1};
 }  // namespace
 
 struct DtdoaTag::Impl {
-  // What the tag holds of one frame of the open cycle.
-  // A frame of the open cycle is held when its `open` equals the tag's `opened` (a count of
-  // the cycles opened), so a new cycle drops the last one's frames without clearing them.
+  // What the tag holds of one frame of the open cycle: it is held when its `open` equals the
+  // tag's `opened` (a count of the cycles opened), so a new cycle drops the last one's frames
+  // without clearing them.
   struct Heard {
     std::uint64_t open = 0;
     std::int64_t tx = 0, rx = 0;

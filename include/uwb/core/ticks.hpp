@@ -28,8 +28,8 @@ constexpr std::int64_t tick_diff(std::int64_t later, std::int64_t earlier, int b
                                     static_cast<std::uint64_t>(earlier)) & mask);
 }
 
-/// (a - b) modulo 2^bits as a signed interval, in [-2^(bits-1), 2^(bits-1)).
-/// The low `bits` bits of a - b, sign-extended (a shift up and an arithmetic shift down).
+/// (a - b) modulo 2^bits as a signed interval, in [-2^(bits-1), 2^(bits-1)): the low `bits`
+/// bits of a - b, sign-extended (a shift up and an arithmetic shift down).
 constexpr std::int64_t signed_tick_diff(std::int64_t a, std::int64_t b, int bits = 40) noexcept {
   const int unused = 64 - bits;
   return static_cast<std::int64_t>((static_cast<std::uint64_t>(a) - static_cast<std::uint64_t>(b)) << unused) >>
