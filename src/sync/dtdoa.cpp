@@ -80,6 +80,8 @@ DtdoaFrame decode_general(const RxRecord& r, int tx_index);
                         .relay = true, .relay2 = true, .m_seq = v(2), .m_tx1 = v(3), .m_rx1 = v(0),
                         .m_tx2 = v(4), .m_rx2 = v(1)};
     }
+  } else if (r.payload.empty()) {  // the master's frames, and any anchor's without a relay
+    return DtdoaFrame{.tx = tx_index, .t = r.t, .seq = r.seq, .tx_ticks = r.tx_ticks, .rx_ticks = r.rx_ticks};
   }
   return decode_general(r, tx_index);
 }

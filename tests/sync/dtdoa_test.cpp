@@ -155,9 +155,15 @@ TEST(Dtdoa, DecodeFrameReadsEveryPayloadShapeAlike) {
   longer.payload.erase("m_tx1");
   longer.payload.emplace("m_tx10", 13);
   EXPECT_FALSE(decode_frame(longer, 3).relay);
-  RxRecord master = r;  // the master's own frame: no relay
+  RxRecord master = r;  // the master's own frame: no relay (decoded without the general pass)
   master.payload.clear();
-  EXPECT_FALSE(decode_frame(master, 0).relay);
+  const DtdoaFrame fm = decode_frame(master, 0);
+  EXPECT_EQ(fm.tx, 0);
+  EXPECT_EQ(fm.t, 1.5);
+  EXPECT_EQ(fm.seq, 41);
+  EXPECT_EQ(fm.tx_ticks, 7);
+  EXPECT_EQ(fm.rx_ticks, 9);
+  EXPECT_TRUE(same_relay(fm, DtdoaFrame{}));  // no relay, every relay field zero
 }
 
 TEST(Dtdoa, NoiseFreeFixesWithinOneMillimetre) {
