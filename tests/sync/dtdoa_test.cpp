@@ -159,11 +159,9 @@ TEST(Dtdoa, DecodeFrameReadsEveryPayloadShapeAlike) {
   master.payload.clear();
   const DtdoaFrame fm = decode_frame(master, 0);
   EXPECT_EQ(fm.tx, 0);
-  EXPECT_EQ(fm.t, 1.5);
-  EXPECT_EQ(fm.seq, 41);
-  EXPECT_EQ(fm.tx_ticks, 7);
-  EXPECT_EQ(fm.rx_ticks, 9);
-  EXPECT_TRUE(same_relay(fm, DtdoaFrame{}));  // no relay, every relay field zero
+  EXPECT_TRUE(fm.t == canonical.t && fm.seq == canonical.seq && fm.tx_ticks == canonical.tx_ticks &&
+              fm.rx_ticks == canonical.rx_ticks);  // the record's own stamps, as above
+  EXPECT_TRUE(same_relay(fm, DtdoaFrame{}));        // no relay, every relay field zero
 }
 
 TEST(Dtdoa, NoiseFreeFixesWithinOneMillimetre) {
