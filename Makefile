@@ -43,10 +43,10 @@ build: deps
 test: build
 	cmake -S . -B $(BUILD_SAN) -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG=-g1 -DUWB_SANITIZE=ON \
 	  -DUWB_WERROR=ON -DUWB_UNITY_TESTS=ON -DUWB_UNITY_LIBS=ON -DUWB_BUILD_BENCH=OFF -DUWB_BUILD_APPS=OFF -DUWB_BUILD_EXAMPLES=OFF
-	cmake --build $(BUILD_SAN) -j $(JOBS) --target uwb_core_tests uwb_io_tests uwb_sim_tests uwb_sync_tests uwb_filter_tests uwb_follow_tests uwb_swarm_tests uwb_relative_tests \
+	cmake --build $(BUILD_SAN) -j $(JOBS) --target uwb_core_tests uwb_io_tests uwb_sim_tests uwb_sync_tests uwb_filter_tests uwb_follow_tests uwb_swarm_tests uwb_relative_tests uwb_solve_tests \
 	  fuzz_replay_io_jsonl_line fuzz_replay_io_csv fuzz_replay_io_site
 	cd $(BUILD_SAN) && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
-	  ctest --output-on-failure -j $(JOBS) -L 'core|io|sim|sync|filter|follow|swarm|relative' --timeout 600
+	  ctest --output-on-failure -j $(JOBS) -L 'core|io|sim|sync|filter|follow|swarm|relative|solve' --timeout 600
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS) --timeout 600
 
 demo: build
