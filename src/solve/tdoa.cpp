@@ -389,9 +389,12 @@ SolveStatus gn_impl(const Prepared& pr, const TdoaProblem& prob, const Options& 
         nu = 2.0;
         if ((to_point(pr, x) - pr.centroid).norm() > opts.max_distance_m)
           return SolveStatus::kDiverged;
-        // The chord stop (as FixedTdoa's): after a step of at most kChordSteps tolerances, its
-        // factorisation applied to the new gradient bounds the next step; below half the
-        // tolerance that step is taken as the last, without a new Hessian or factorisation.
+        // The chord stop (as FixedTdoa's): after a step of at most detail::kTdoaChordSteps
+        // tolerances, its factorisation applied to the new gradient gives the next step; under
+        // half the tolerance that step is taken as the last, without a new Hessian or
+        // factorisation. (When it is not, the next iteration forms this gradient again: the
+        // general path is not the hot one, and keeping the loop's shape keeps it beside
+        // FixedTdoa's.)
         if (dx.norm() <= detail::kTdoaChordSteps * opts.step_tolerance_m && iterations < opts.max_iterations) {
           Jw.noalias() = pr.W * J;
           g.noalias() = Jw.transpose() * rw;

@@ -323,6 +323,9 @@ struct DtdoaTag::Impl {
   /// The same from an rx record sent by site anchor `tx_index` (DtdoaEngine's one call).
   void push(const RxRecord& r, int tx_index, std::vector<Record>& out) { push(decode_inline(r, tx_index), out); }
 
+  /// One node's arrival sigma: sigma_m, or sigma_m / sqrt 2 with both of its frames.
+  double sigma_of(int parts) const { return parts == 2 ? sigma2 : o.sigma_m; }
+
   /// The differences of the cycle closed last, as close() took them into `obs` (the same
   /// arithmetic, so the same values), with each pair's sigma.
   const std::vector<DtdoaDifference>& differences() const noexcept {
@@ -330,7 +333,6 @@ struct DtdoaTag::Impl {
       diffs.clear();  // reserved for every anchor: no allocation
       if (diff_ref >= 0) {
         const Arrival& r = arrivals[static_cast<std::size_t>(diff_ref)];
-        const auto sigma_of = [&](int parts) { return parts == 2 ? sigma2 : o.sigma_m; };
         const double sr = sigma_of(r.parts);
         for (std::size_t a = 0; a < arrivals.size(); ++a) {
           if (static_cast<std::ptrdiff_t>(a) == diff_ref) continue;
@@ -422,8 +424,6 @@ struct DtdoaTag::Impl {
       if (arrivals[a].parts > arrivals[ref].parts) ref = a;
     }
     const Arrival& r = arrivals[ref];
-    // One node's arrival sigma: sigma_m, or sigma_m / sqrt 2 with both of its frames.
-    const auto sigma_of = [&](int parts) { return parts == 2 ? sigma2 : o.sigma_m; };
     const double sigma_ref = sigma_of(r.parts);
     obs.clear();
     for (std::size_t a = 0; a < arrivals.size(); ++a) {
@@ -643,8 +643,8 @@ DtdoaEngine::DtdoaEngine(const Site& site, DtdoaOptions opts)
 inline DtdoaEngine::Route& DtdoaEngine::route(const std::string& rx) {
   Route* const last = last_route_;
   if (last) {
-    if (last->next && StringEq::same(*last->next->id, rx)) return *(last_route_ = last->next);
-    if (StringEq::same(*last->id, rx)) return *last;
+    if (last->next && IdEq::same(*last->next->id, rx)) return *(last_route_ = last->next);
+    if (IdEq::same(*last->id, rx)) return *last;
   }
   return route_lookup(rx);
 }
@@ -666,7 +666,7 @@ void DtdoaEngine::push(const Record& r, std::vector<Record>& out) {
   DtdoaTag* const tag = route(rx->rx).tag;  // a tag's pipeline, or null for an anchor
   if (!tag) return;  // only what tags hear
   // Every tag hears the same broadcast, so consecutive records mostly share their sender.
-  if (!StringEq::same(rx->tx, last_tx_)) {
+  if (!IdEq::same(rx->tx, last_tx_)) {
     last_tx_ = rx->tx;
     last_tx_index_ = site_->find(rx->tx);
   }

@@ -224,8 +224,6 @@ class DtdoaEngine {
   std::map<std::string, DtdoaCounters> per_tag() const;
 
  private:
-  using StringHash = IdHash;
-  using StringEq = IdEq;
   std::shared_ptr<const Site> site_;  // shared with every tag
   DtdoaOptions opts_;
   std::map<std::string, DtdoaTag, std::less<>> tags_;  // ordered: flush and per_tag by id
@@ -240,7 +238,7 @@ class DtdoaEngine {
     const std::string* id = nullptr;  // the map's key
     Route* next = nullptr;            // who came after this receiver last time
   };
-  std::unordered_map<std::string, Route, StringHash, StringEq> route_;
+  std::unordered_map<std::string, Route, IdHash, IdEq> route_;
   Route* last_route_ = nullptr;  // the receiver of the last rx record
   Route& route(const std::string& rx);         // the remembered order, else ...
   Route& route_lookup(const std::string& rx);  // ... the map (adding a new tag)
