@@ -199,6 +199,10 @@ struct DtdoaTag::Impl {
   // Last accepted fix, for the speed gate and the solver's start.
   bool have_fix = false;
   Vec3 last_p = Vec3::Zero();
+  // The fixed-size solver's linear model at last_p (lin[lin_at]; FixedTdoa::solve(Linearization)),
+  // for the next cycle's first step; a solve writes the other, kept if its fix is accepted.
+  solve::FixedTdoaLinearization<> lin[2];
+  int lin_at = 0;
   double last_t = 0;
   double last_cov_trace = 0;
   int speed_rejects = 0;
@@ -440,7 +444,8 @@ struct DtdoaTag::Impl {
       return DtdoaEvent::kCycle;
     }
     const Vec3& p_ref = site.anchors[static_cast<std::size_t>(r.node)].p_world;
-    const Vec3* start = have_fix ? &last_p : nullptr;  // the last fix: a Newton step or two
+    // The last fix: a Newton step or two, the first one predicted by its linear model.
+    const Vec3* start = have_fix ? &last_p : nullptr;
     // Status, residual and (3-D) the mirror branch under a flat array.
     const auto plausible = [&](const Solved& x) {
       const double rms = std::sqrt(x.cost / static_cast<double>(obs.size()));
@@ -479,6 +484,7 @@ struct DtdoaTag::Impl {
     }
     speed_rejects = 0;
     have_fix = true;
+    lin_at = 1 - lin_at;  // the accepted solve's linear model (the last solve run)
     last_p = res.p_world;
     last_t = t_fix;
     last_cov_trace = cov_trace;
@@ -528,13 +534,18 @@ struct DtdoaTag::Impl {
 
   /// The cycle's differences (obs, against the reference at p_ref) through the shared TDoA
   /// solver: FixedTdoa straight from obs (no TdoaProblem, nothing allocated), or
-  /// solve_tdoa_general for the benchmark's side-by-side and for more than it holds.
+  /// solve_tdoa_general for the benchmark's side-by-side and for more than it holds. From the
+  /// last fix (start), FixedTdoa starts with the step its linear model predicts; the solve's own
+  /// goes to lin[1 - lin_at].
   Solved solve(const Vec3& p_ref, double sigma_ref, const Vec3* start) {
     Solved out;
+    auto& next = lin[1 - lin_at];
+    next.valid = false;
     const auto fixed = [&](auto& solver) {
       out.status = solver.load(p_ref, sigma_ref, obs);  // options set once, in the constructor
       if (out.status != SolveStatus::kOk) return;
-      const auto sol = solver.solve(start);
+      const auto& from = lin[lin_at];
+      const auto sol = start && from.valid ? solver.solve(from, &next) : solver.solve(start, &next);
       out.p_world = solver.to_world(sol.p);
       out.cov.setZero();
       out.cov.topLeftCorner(sol.cov.rows(), sol.cov.cols()) = sol.cov;

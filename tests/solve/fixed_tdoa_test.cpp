@@ -302,9 +302,10 @@ struct WarmStarts {
   std::mt19937 rng;
   std::uniform_real_distribution<double> ux{0.5, 11.5}, uy{0.5, 8.5}, uz{0.8, 2.0};
   std::normal_distribution<double> n01{0, 1};
+  Vec3 truth = Vec3::Zero();  ///< of the last problem
   /// The next problem and its start.
   std::pair<TdoaProblem, Vec3> next(Mode m) {
-    const Vec3 truth(ux(rng), uy(rng), uz(rng));
+    truth = Vec3(ux(rng), uy(rng), uz(rng));
     std::vector<double> noise;
     for (std::size_t i = 0; i < kLab.size(); ++i) noise.push_back(kToaSigma_m * n01(rng));
     TdoaProblem pb = make(kLab, truth, m, 0, true, noise, std::vector<double>(kLab.size(), kToaSigma_m));
@@ -396,6 +397,170 @@ TEST(FixedTdoa, TheChordStopEndsBothSolversAlikeAndWithinTheTolerance) {
   }
 }
 
+// FixedTdoaLinearization from a converged solve: h is what the model predicts at the solution,
+// and K its sensitivity to the differences. Noise-free, the solution fits every difference, so
+// Gauss-Newton's K is the true derivative: each column against a central difference of 1 nm
+// solves with that difference moved by 1 mm.
+TEST(FixedTdoa, TheLinearizationIsTheSolutionsSensitivityToItsDifferences) {
+  for (Mode m : {Mode::k3d, Mode::kPlanar, Mode::kKnownHeight}) {
+    const Vec3 truth(6.1, 3.3, kHeight_m);
+    std::vector<FixedTdoaObs> obs;
+    const Vec3 p = expected(truth, m);
+    const auto frame = [&](const Vec3& a) { return m == Mode::kPlanar ? Vec3(a.x(), a.y(), 0) : a; };
+    for (std::size_t k = 1; k < kLab.size(); ++k)
+      obs.push_back({kLab[k], dist(p, kLab[k], m) - dist(p, kLab[0], m), 0.1 * static_cast<double>(k)});
+    const auto run = [&](auto solver) {
+      constexpr int D = decltype(solver)::VecD::RowsAtCompileTime;
+      ASSERT_EQ(solver.load(kLab[0], 0.15, obs, options(m)), SolveStatus::kOk);
+      typename decltype(solver)::Linearization lin;
+      const auto sol = solver.solve(nullptr, &lin);
+      ASSERT_EQ(sol.status, SolveStatus::kOk) << name(m);
+      ASSERT_TRUE(lin.valid) << name(m);
+      EXPECT_EQ(lin.dim, D);
+      ASSERT_EQ(lin.m, static_cast<int>(obs.size()));
+      EXPECT_LT((lin.p - p).norm(), 1e-6) << name(m);
+      EXPECT_EQ(lin.ref, frame(kLab[0])) << name(m);
+      double max_h = 0, max_k = 0;
+      constexpr double kEps_m = 1e-3;
+      for (int k = 0; k < lin.m; ++k) {
+        max_h = std::max(max_h, std::abs(lin.h[k] - (dist(lin.p, kLab[k + 1], m) - dist(lin.p, kLab[0], m))));
+        EXPECT_EQ(Vec3(lin.ax[k], lin.ay[k], lin.az[k]), frame(kLab[k + 1])) << name(m);
+        Vec3 side[2];
+        for (int sgn = 0; sgn < 2; ++sgn) {
+          std::vector<FixedTdoaObs> moved = obs;
+          moved[static_cast<std::size_t>(k)].ddiff_m += sgn ? kEps_m : -kEps_m;
+          ASSERT_EQ(solver.load(kLab[0], 0.15, moved), SolveStatus::kOk);
+          const auto s2 = solver.solve(&lin.p);
+          ASSERT_EQ(s2.status, SolveStatus::kOk) << name(m);
+          side[sgn] = solver.to_world(s2.p);
+        }
+        const Vec3 numeric = (side[1] - side[0]) / (2 * kEps_m);
+        for (int i = 0; i < D; ++i) max_k = std::max(max_k, std::abs(lin.K[i][k] - numeric(i)));
+      }
+      std::printf("[ linear   ] %s: |h - model| max %.1e m, |K - central difference| max %.1e\n", name(m), max_h,
+                  max_k);
+      EXPECT_LT(max_h, 1e-9) << name(m);
+      EXPECT_LT(max_k, 1e-4) << name(m);
+    };
+    if (m == Mode::k3d) run(FixedTdoa<3>{});
+    else run(FixedTdoa<2>{});
+  }
+}
+
+// A tag's next cycle: solve(lin) takes the step the last solve's linear model predicts before
+// evaluating anything. It must end where solve(&lin.p) ends (both within the tolerance of the
+// 1 nm solve), and a prediction it refuses leaves exactly solve(&lin.p)'s path, one iteration
+// later. Each case is one static tag over two cycles with independent noise.
+TEST(FixedTdoa, ASolveFromTheLastLinearizationEndsWhereASolveFromItsPointEnds) {
+  const unsigned seed = 20261223;
+  std::printf("[ seed     ] %u\n", seed);
+  RecordProperty("seed", std::to_string(seed));
+  WarmStarts warm(seed);
+  constexpr int kTags = 1000;
+  constexpr double kTol_m = 1e-4;
+  for (Mode m : {Mode::k3d, Mode::kKnownHeight}) {
+    Options loose = options(m), tight = options(m);
+    loose.step_tolerance_m = kTol_m;
+    const auto run = [&](auto solver) {
+      using Solver = decltype(solver);
+      int compared = 0, refused = 0, far = 0;
+      double it_lin = 0, it_point = 0, max_tight = 0;
+      for (int t = 0; t < kTags; ++t) {
+        // Cycle 1, then cycle 2 of the same tag: the same truth, new noise.
+        const auto [pb1, start] = warm.next(m);
+        std::vector<double> noise;
+        for (std::size_t i = 0; i < kLab.size(); ++i) noise.push_back(WarmStarts::kToaSigma_m * warm.n01(warm.rng));
+        const TdoaProblem pb2 = make(kLab, warm.truth, m, 0, true, noise,
+                                     std::vector<double>(kLab.size(), WarmStarts::kToaSigma_m));
+        typename Solver::Linearization lin;
+        ASSERT_EQ(solver.load(pb1, loose), SolveStatus::kOk);
+        if (solver.solve(&start, &lin).status != SolveStatus::kOk) continue;
+        ASSERT_TRUE(lin.valid);
+        ASSERT_EQ(solver.load(pb2, loose), SolveStatus::kOk);
+        const auto a = solver.solve(lin), b = solver.solve(&lin.p);
+        ASSERT_EQ(solver.load(pb2, tight), SolveStatus::kOk);
+        const auto c = solver.solve(&lin.p);
+        if (a.status != SolveStatus::kOk || b.status != SolveStatus::kOk || c.status != SolveStatus::kOk) continue;
+        ++compared;
+        it_lin += a.iterations;
+        it_point += b.iterations;
+        if (a.p == b.p) {
+          ++refused;
+          EXPECT_EQ(a.iterations, b.iterations + 1) << name(m) << " case " << t;
+        }
+        const double d = (a.p - c.p).norm();
+        far += d > 1e-3;  // another minimum (ambiguous geometry): counted, not compared
+        if (d <= 1e-3) max_tight = std::max(max_tight, d);
+      }
+      std::printf("[ from lin ] %s: %d solves, %.2f iterations from the linearization (the predicted step one of "
+                  "them), %.2f from its point; %d refused, %d at another minimum, max |dp| to the 1 nm solve %.2e m\n",
+                  name(m), compared, it_lin / compared, it_point / compared, refused, far, max_tight);
+      EXPECT_GE(compared, kTags * 98 / 100) << name(m);
+      EXPECT_LE(far, compared / 200) << name(m);
+      EXPECT_LT(max_tight, kTol_m) << name(m);
+      EXPECT_LT(refused, compared / 10) << name(m);
+    };
+    if (m == Mode::k3d) run(FixedTdoa<3>{});
+    else run(FixedTdoa<2>{});
+  }
+}
+
+// solve(lin) falls back to solve(&lin.p) exactly when its prediction cannot be used: taken on
+// other anchors (or another reference or height), or a step that raises the cost (here a model
+// turned around); and to the closed-form start when it is not valid.
+TEST(FixedTdoa, ALinearizationThatDoesNotApplyLeavesThePlainSolve) {
+  std::mt19937 rng(11);
+  std::printf("[ seed     ] 11\n");
+  std::normal_distribution<double> n01(0, 1);
+  std::vector<double> noise;
+  for (std::size_t i = 0; i < kLab.size(); ++i) noise.push_back(0.1 * n01(rng));
+  const std::vector<double> sigma(kLab.size(), 0.1);
+  const Options o;
+  FixedTdoa<3> s;
+  const TdoaProblem pb = make(kLab, Vec3(6, 3, 1.2), Mode::k3d, 0, true, noise, sigma);
+  ASSERT_EQ(s.load(pb, o), SolveStatus::kOk);
+  FixedTdoa<3>::Linearization lin;
+  const Vec3 start(5, 4, 1.5);
+  ASSERT_EQ(s.solve(&start, &lin).status, SolveStatus::kOk);
+  ASSERT_TRUE(lin.valid);
+  const auto same = [](const FixedSolution<3>& a, const FixedSolution<3>& b) {
+    return a.status == b.status && a.p == b.p && a.cov == b.cov && a.iterations == b.iterations;
+  };
+  // Other anchors: A3 moved 1 cm.
+  std::vector<Vec3> moved = kLab;
+  moved[3].x() += 0.01;
+  TdoaProblem other = make(moved, Vec3(6.2, 3.1, 1.1), Mode::k3d, 0, true, noise, sigma);
+  ASSERT_EQ(s.load(other, o), SolveStatus::kOk);
+  EXPECT_TRUE(same(s.solve(lin), s.solve(&lin.p)));
+  // Another reference (A1), the same anchors otherwise.
+  other = make(kLab, Vec3(6.2, 3.1, 1.1), Mode::k3d, 1, true, noise, sigma);
+  ASSERT_EQ(s.load(other, o), SolveStatus::kOk);
+  EXPECT_TRUE(same(s.solve(lin), s.solve(&lin.p)));
+  // The right anchors, a model that points the wrong way: refused, one iteration later.
+  other = make(kLab, Vec3(6.3, 3.2, 1.0), Mode::k3d, 0, true, noise, sigma);
+  ASSERT_EQ(s.load(other, o), SolveStatus::kOk);
+  FixedTdoa<3>::Linearization wrong = lin;
+  for (auto& row : wrong.K)
+    for (double& v : row) v *= -3;
+  const auto refused = s.solve(wrong), plain = s.solve(&lin.p);
+  EXPECT_EQ(refused.p, plain.p);
+  EXPECT_EQ(refused.iterations, plain.iterations + 1);
+  const auto kept = s.solve(lin);  // the true model: kept, and the same minimum
+  EXPECT_EQ(kept.status, SolveStatus::kOk);
+  EXPECT_NE(kept.p, plain.p);
+  EXPECT_LT((kept.p - plain.p).norm(), 1e-6);
+  // Not valid: the closed-form start, as solve() without a start.
+  FixedTdoa<3>::Linearization none;
+  EXPECT_TRUE(same(s.solve(none), s.solve()));
+  // A solve that does not converge leaves its output not valid.
+  Options one = o;
+  one.max_iterations = 1;
+  ASSERT_EQ(s.load(other, one), SolveStatus::kOk);
+  FixedTdoa<3>::Linearization out = lin;
+  EXPECT_NE(s.solve(&start, &out).status, SolveStatus::kOk);
+  EXPECT_FALSE(out.valid);
+}
+
 TEST(FixedTdoa, ZeroAllocationsPerSolve) {
 #ifndef UWB_COUNT_MALLOC
   GTEST_SKIP() << "malloc not interposable here";
@@ -413,18 +578,19 @@ TEST(FixedTdoa, ZeroAllocationsPerSolve) {
   FixedTdoa<3> s3;
   FixedTdoa<2> s2;
   const Vec3 start(1, 1, 1);
+  FixedTdoa<3>::Linearization lin3, lin3b;
   double sink = 0;
   const long before = g_mallocs.load();
   for (int k = 0; k < 100; ++k) {
     s3.load(pb3, o3);
     sink += s3.solve().p.sum() + s3.linear().p.sum() + s3.solve(&start).p.sum();
     s3.load(kLab[0], 0.1, obs, o3);
-    sink += s3.solve().p.sum();
+    sink += s3.solve(nullptr, &lin3).p.sum() + s3.solve(lin3, &lin3b).p.sum();
     s2.load(pb2, o2);
     sink += s2.solve().p.sum() + s2.linear().p.sum();
   }
   const long during = g_mallocs.load() - before;
-  EXPECT_EQ(during, 0) << "allocations in 100 x 6 fixed TDoA solves";
+  EXPECT_EQ(during, 0) << "allocations in 100 x 7 fixed TDoA solves";
   EXPECT_TRUE(std::isfinite(sink));
   // The routed solve_tdoa allocates only the Result's two vectors (the general path: dozens).
   const long b2 = g_mallocs.load();

@@ -64,6 +64,27 @@ struct FixedTdoaObs {
   double sigma_m = 1.0;  ///< this anchor's time-of-arrival sigma [m]; must be > 0
 };
 
+/// A converged FixedTdoa solve's linear model at its solution p, for the next solve of a problem
+/// with the same anchors (FixedTdoa::solve(const FixedTdoaLinearization&, ...)): the differences
+/// the model predicts at p, h_k = d(p, a_k) - d(p, a_ref), and the solution's sensitivity to the
+/// differences, K = dp / d delta = (J^T C^-1 J)^-1 J^T C^-1 (Gauss-Newton's, at p; exact for
+/// noise-free differences). For new differences delta, p + K (delta - h) is the Gauss-Newton step
+/// from p, known without evaluating the model at p. Differences are as loaded,
+/// d(p, a_k) - d(p, reference), in load order; anchors in the measurement frame. Plain data: a
+/// DTDoA tag keeps the one of its last fix (about 1 kB).
+template <int MaxPairs = kFixedTdoaCapacity>
+struct FixedTdoaLinearization {
+  bool valid = false;          ///< taken from a solve that converged (status kOk)
+  int dim = 0, m = 0;          ///< that solve's Dim and number of differences
+  Vec3 p = Vec3::Zero();       ///< its solution (site frame; in 2-D z is the known height, or 0)
+  Vec3 ref = Vec3::Zero();     ///< its reference anchor
+  double z_fixed = 0;          ///< its known height (2-D) ...
+  bool planar = false;         ///< ... or planar mode
+  double ax[MaxPairs]{}, ay[MaxPairs]{}, az[MaxPairs]{};  ///< its other anchors
+  double h[MaxPairs]{};        ///< the differences predicted at p
+  double K[3][MaxPairs]{};     ///< dp_i / d delta_k (rows x, y and, in 3-D, z)
+};
+
 namespace detail {
 // The constants of the general path (src/solve/tdoa.cpp), which this path must reproduce.
 /// Ranges shorter than this get this value in Chan's weight B and leave the Newton curvature [m].
@@ -93,6 +114,7 @@ class FixedTdoa {
   using MatD = Eigen::Matrix<double, Dim, Dim>;
   using VecN = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, MaxPairs, 1>;
   using Solution = FixedSolution<Dim>;
+  using Linearization = FixedTdoaLinearization<MaxPairs>;
 
   /// True when the problem has the reference-shared form this class solves: no explicit
   /// covariance, 2..MaxPairs pairs with valid indices, one anchor common to every pair and the
@@ -228,8 +250,11 @@ class FixedTdoa {
     return finish(x, st);
   }
 
-  /// Refinement from `initial` (site frame) or the closed form (solve_tdoa).
-  Solution solve(const Vec3* initial = nullptr) const {
+  /// Refinement from `initial` (site frame) or the closed form (solve_tdoa). With `lin`, the
+  /// solution's linear model is written there (valid when the solve converged with kOk) for the
+  /// next solve of the same anchors, solve(lin) below.
+  Solution solve(const Vec3* initial = nullptr, Linearization* lin = nullptr) const {
+    if (lin) lin->valid = false;
     VecD x = centroid_.template head<Dim>();
     if (m_ < Dim) {
       Solution out;
@@ -248,17 +273,103 @@ class FixedTdoa {
       linear_impl(1, x);  // a degenerate closed form leaves the centroid as the start
     }
     if ((to_world(x) - centroid_).norm() > max_distance_) return finish(centroid_.template head<Dim>(), SolveStatus::kDiverged);
-    int iterations = 0;
-    LastIterate last;
-    const SolveStatus st = gn_impl(x, iterations, &last);
-    Solution out = finish(x, st, last.valid ? &last : nullptr);
-    out.iterations = iterations;
-    return out;
+    Point pts[2];
+    evaluate_point(x, pts[0]);
+    return refine(x, pts, 0, lin);
+  }
+
+  /// The next solve after one that left `from` (a DTDoA tag's next cycle: the same anchors, the
+  /// differences changed): solve(&from.p), except that its first step is the Gauss-Newton step
+  /// `from` predicts, p + K (delta - h), taken without evaluating the model at p. The step is
+  /// kept, as Levenberg-Marquardt keeps a step, when it does not raise the whitened cost (known at
+  /// p from the residuals delta - h there); else the solve goes on from p as solve(&from.p) does,
+  /// one model evaluation later. The step counts as an iteration. When `from` is not valid, or
+  /// was taken on other anchors, reference or height (or Options::max_iterations is 1):
+  /// solve(&from.p), or the closed-form start when it is not valid. `lin` as in solve().
+  Solution solve(const Linearization& from, Linearization* lin = nullptr) const {
+    if (!from.valid) return solve(nullptr, lin);
+    if (m_ < Dim || max_iterations_ < 2 || !same_anchors(from)) return solve(&from.p, lin);
+    if (lin) lin->valid = false;
+    VecD x = from.p.template head<Dim>();
+    if ((to_world(x) - centroid_).norm() > max_distance_) return finish(centroid_.template head<Dim>(), SolveStatus::kDiverged);
+    // The residuals at p and the whitened cost there (evaluate_point's, by Sherman-Morrison).
+    double s = 0, wr = 0;
+    VecD dx = VecD::Zero();
+    for (int k = 0; k < m_; ++k) {
+      const double r = hd_[k] - from.h[k];
+      const double w = hw_[k] * r;
+      s += w * r;
+      wr += w;
+      for (int i = 0; i < Dim; ++i) dx(i) += from.K[i][k] * r;
+    }
+    const double cost0 = s - c_ * wr * wr;
+    Point pts[2];
+    const VecD x1 = x + dx;
+    if (detail::all_finite(x1) && (to_world(x1) - centroid_).squaredNorm() <= max_distance_ * max_distance_) {
+      evaluate_point(x1, pts[0]);
+      // Kept as gn_impl keeps a step: no higher cost, or a change within the cost's rounding.
+      if (pts[0].cost <= cost0 + detail::kTdoaCostRounding * (cost0 + m_)) return refine(x1, pts, 1, lin);
+    }
+    evaluate_point(x, pts[0]);
+    return refine(x, pts, 1, lin);
   }
 
  private:
   using VecD1 = Eigen::Matrix<double, Dim + 1, 1>;
   using MatD1 = Eigen::Matrix<double, Dim + 1, Dim + 1>;
+
+  struct Point;
+
+  /// gn_impl from x (pts[0] of two evaluated there, `iterations` steps taken so far), the solution, and
+  /// with `lin` its linear model.
+  Solution refine(VecD x, Point* pts, int iterations, Linearization* lin) const {
+    const Point* last = nullptr;
+    const SolveStatus st = gn_impl(x, pts, iterations, &last);
+    Solution out = finish(x, st, last);
+    out.iterations = iterations;
+    if (lin && last && out.status == SolveStatus::kOk) linearize(out, *last, *lin);
+    return out;
+  }
+
+  /// `from` was taken on this problem's anchors, reference and height (exactly: the anchors of a
+  /// site are copied, never recomputed).
+  bool same_anchors(const Linearization& from) const {
+    if (from.dim != Dim || from.m != m_ || from.ref != ref_ || from.z_fixed != z_fixed_ || from.planar != planar_)
+      return false;
+    bool same = true;
+    for (int k = 0; k < m_; ++k) same &= from.ax[k] == hx_[k] && from.ay[k] == hy_[k] && from.az[k] == hz_[k];
+    return same;
+  }
+
+  /// The linear model at the solution `out` from the point its covariance was taken at (within
+  /// the step tolerance of it): h_k = rho_k - rho_ref and K = cov J^T C^-1, with the rows of
+  /// C^-1 J = w_k (j_k - c sum_l w_l j_l) by Sherman-Morrison (j_k = u_k - u_ref).
+  void linearize(const Solution& out, const Point& pt, Linearization& lin) const {
+    const double* u[3] = {pt.ux, pt.uy, pt.uz};
+    double wj[Dim] = {};
+    for (int k = 0; k < m_; ++k)
+      for (int i = 0; i < Dim; ++i) wj[i] += hw_[k] * (u[i][k] - pt.ur(i));
+    for (int k = 0; k < m_; ++k) {
+      double cj[Dim];
+      for (int i = 0; i < Dim; ++i) cj[i] = hw_[k] * (u[i][k] - pt.ur(i) - c_ * wj[i]);
+      for (int i = 0; i < Dim; ++i) {
+        double v = 0;
+        for (int l = 0; l < Dim; ++l) v += out.cov(i, l) * cj[l];
+        lin.K[i][k] = v;
+      }
+      lin.h[k] = pt.rho[k] - pt.rho_ref;
+      lin.ax[k] = hx_[k];
+      lin.ay[k] = hy_[k];
+      lin.az[k] = hz_[k];
+    }
+    lin.dim = Dim;
+    lin.m = m_;
+    lin.p = to_world(out.p);
+    lin.ref = ref_;
+    lin.z_fixed = z_fixed_;
+    lin.planar = planar_;
+    lin.valid = true;
+  }
 
   /// Takes valid options into the members below (and options_); kInvalidInput otherwise.
   SolveStatus load_options(const Options& opts) {
@@ -516,28 +627,20 @@ class FixedTdoa {
     return H;
   }
 
-  /// What gn_impl leaves when it stops on a step shorter than the tolerance: the normal matrix
-  /// and whitened cost at the iterate that step was taken from (within step_tol_ of x).
-  struct LastIterate {
-    bool valid = false;
-    MatD N;
-    double cost = 0;
-  };
-
-  /// Levenberg-Marquardt / Newton from x (gn_impl of tdoa.cpp). Returns kOk, kMaxIterations,
-  /// kDiverged or kDegenerateGeometry; x is the last accepted iterate.
-  SolveStatus gn_impl(VecD& x, int& iterations, LastIterate* last = nullptr) const {
+  /// Levenberg-Marquardt / Newton from x (gn_impl of tdoa.cpp), with the model at x in pts[0] (of two)
+  /// and `iterations` counting on from the steps taken before. Returns kOk, kMaxIterations,
+  /// kDiverged or kDegenerateGeometry; x is the last accepted iterate. When it stops on a step
+  /// shorter than the tolerance, `last` points to the model (normal matrix, cost) at the iterate
+  /// that step was taken from, within step_tol_ of x; else it is left null.
+  SolveStatus gn_impl(VecD& x, Point* pts, int& iterations, const Point** last) const {
     // The model at the iterate and at the trial point; an accepted step flips `cur`.
-    Point pts[2];
     int cur = 0;
     MatD Ad, L;
     VecD dx, xn, diag;
-    evaluate_point(x, pts[0]);
     double cost = pts[0].cost;
     double lambda = lambda0_, nu = 2.0;
     const double step_tol2 = step_tol_ * step_tol_, max_d2 = max_distance_ * max_distance_;
     const double chord_max2 = detail::kTdoaChordSteps * detail::kTdoaChordSteps * step_tol2;
-    iterations = 0;
     for (int it = 0; it < max_iterations_; ++it) {
       const MatD& N = pts[cur].N;
       const MatD Hn = hessian(pts[cur]);
@@ -567,7 +670,7 @@ class FixedTdoa {
         xn = x + dx;
         if (dx.squaredNorm() < step_tol2) {
           x = xn;
-          if (last) *last = LastIterate{true, N, cost};
+          *last = &pts[cur];
           return SolveStatus::kOk;
         }
         Point& trial = pts[1 - cur];
@@ -589,7 +692,7 @@ class FixedTdoa {
             if (dc.squaredNorm() < 0.25 * step_tol2 && detail::all_finite(dc)) {
               ++iterations;
               x += dc;
-              if (last) *last = LastIterate{true, trial.N, cost};
+              *last = &pts[cur];  // the trial, accepted above
               return SolveStatus::kOk;
             }
           }
@@ -634,7 +737,7 @@ class FixedTdoa {
   /// With `last` (a converged gn_impl), N and the cost are taken from the last iterate, within
   /// the step tolerance of x, instead of being evaluated again at x: the covariance then differs
   /// by about step_tol_ / (distance to the anchors) relative, the cost by far less.
-  Solution finish(const VecD& x, SolveStatus st, const LastIterate* last = nullptr) const {
+  Solution finish(const VecD& x, SolveStatus st, const Point* last = nullptr) const {
     Solution out;
     const Vec3 p = to_world(x);
     const bool near = detail::all_finite(p) && (p - centroid_).norm() <= max_distance_;
