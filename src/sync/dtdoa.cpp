@@ -160,17 +160,29 @@ std::uint64_t DtdoaAnchorClocks::fit(int k, const DtdoaFrame& f) {
 }
 
 namespace {
-/// The fixed-size solvers of the tags of a thread, with the tag whose options they hold (by
-/// serial number: a tag's address may be reused by a later one with other options).
-struct SolverScratch {
+/// What a tag needs only within one call, kept per thread and shared by the tags of the thread
+/// (a server's tags are many: a tag's own state should be what it must remember): the
+/// fixed-size solvers, with the tag whose options they hold (by serial number: a tag's address
+/// may be reused by a later one with other options), the last solve's linear model (a tag
+/// takes it on a fix), the cycle's differences and the record path's fix.
+struct TagScratch {
   solve::FixedTdoa<3> fixed3;
   solve::FixedTdoa<2> fixed2;
   std::uint64_t owner = 0;
+  solve::FixedTdoaLinearization<> lin;
+  std::vector<solve::FixedTdoaObs> obs;  // against the cycle's reference (grows once, then kept)
+  DtdoaFix fix;  // close fills every field emit reads whenever it returns kFix
 };
+TagScratch& scratch() {
+  thread_local TagScratch s;
+  return s;
+}
 std::atomic<std::uint64_t> next_tag_serial{1};
 }  // namespace
 
-struct DtdoaTag::Impl {
+// Aligned to a cache line, with what every frame reads or writes (push) in the first three: a
+// server's tags are many, and each record of a broadcast goes to another tag's state.
+struct alignas(64) DtdoaTag::Impl {
   // What the tag holds of one frame of the open cycle: it is held when its `open` equals the
   // tag's `opened` (a count of the cycles opened), so a new cycle drops the last one's frames
   // without clearing them.
@@ -180,29 +192,33 @@ struct DtdoaTag::Impl {
     double t = 0;
   };
 
+  // Per frame.
+  std::int64_t cycle = kNoCycle;
+  std::uint64_t opened = 1;  // cycles opened, from 1 (Heard::open; a default Heard is stale)
+  bool have(const Heard& h) const { return h.open == opened; }
+  int n_anchors = 0;         // site.anchors.size()
+  int master = -1;
+  std::vector<std::array<Heard, 2>> heard;
+  // The master's first-frame TX stamp of the open cycle, as an anchor relayed it.
+  std::int64_t relayed_origin = 0, relayed_origin_cycle = kNoCycle;
+  DtdoaAnchorClocks* clocks = nullptr;  // *anchor_clocks
+  DtdoaCounters c;
+  ClockTracker tag_clock;  // (the master's frames)
+
   std::string id;
   std::uint64_t serial = next_tag_serial.fetch_add(1, std::memory_order_relaxed);
   std::shared_ptr<const Site> site_owner;  // shared by the tags of one DtdoaEngine
   const Site& site;
   DtdoaOptions o;
-  int master = -1;
   std::vector<double> tof_master_ticks;  // master-anchor flight, master ticks (2.34)
   double z_min = 0, z_max = 0;            // the anchors' height range
   std::shared_ptr<DtdoaAnchorClocks> anchor_clocks;  // own, or shared with the engine's tags
-  ClockTracker tag_clock;
-  std::int64_t cycle = kNoCycle;
-  std::vector<std::array<Heard, 2>> heard;
-  int n_anchors = 0;         // site.anchors.size()
-  std::uint64_t opened = 1;  // cycles opened, from 1 (Heard::open; a default Heard is stale)
-  bool have(const Heard& h) const { return h.open == opened; }
-  DtdoaCounters c;
   // Last accepted fix, for the speed gate and the solver's start.
   bool have_fix = false;
   Vec3 last_p = Vec3::Zero();
-  // The fixed-size solver's linear model at last_p (lin[lin_at]; FixedTdoa::solve(Linearization)),
-  // for the next cycle's first step; a solve writes the other, kept if its fix is accepted.
-  solve::FixedTdoaLinearization<> lin[2];
-  int lin_at = 0;
+  // The fixed-size solver's linear model at last_p (FixedTdoa::solve(Linearization)), for the
+  // next cycle's first step; taken from TagScratch::lin when a fix is accepted.
+  solve::FixedTdoaLinearization<> lin;
   double last_t = 0;
   double last_cov_trace = 0;
   int speed_rejects = 0;
@@ -215,31 +231,25 @@ struct DtdoaTag::Impl {
     double t;
   };
   std::vector<Arrival> arrivals;
-  std::vector<solve::FixedTdoaObs> obs;   // the cycle's differences against its reference
   // The same as the caller sees them (differences(), emit_tdoa), built from `arrivals` on
   // first use: most cycles' are never read (records without tdoa, or the fast path's fixes).
   mutable std::vector<DtdoaDifference> diffs;
   mutable bool diffs_built = true;
   std::ptrdiff_t diff_ref = -1;  // the reference in `arrivals` of the cycle closed last, or -1
-  // The record path's fix: close fills every field emit reads whenever it returns kFix, so one
-  // is kept rather than a DtdoaFix (about 300 bytes) zeroed for every frame.
-  DtdoaFix record_fix;
   // The tracking filter (options track): in 3-D, or over x, y with the height known.
   std::optional<filter::FixTracker<3>> track3;
   std::optional<filter::FixTracker<2>> track2;
   bool debug = std::getenv("UWB_DTDOA_DEBUG") != nullptr;
   double sigma2 = 0;  // sigma_m / sqrt 2
-  // The master's first-frame TX stamp of the open cycle, as an anchor relayed it.
-  std::int64_t relayed_origin = 0, relayed_origin_cycle = kNoCycle;
 
   Impl(std::string id_, std::shared_ptr<const Site> s, const DtdoaOptions& opts,
        std::shared_ptr<DtdoaAnchorClocks> shared)
-      : id(std::move(id_)),
+      : tag_clock(opts.tag_sync),
+        id(std::move(id_)),
         site_owner(std::move(s)),
         site(*site_owner),
         o(opts),
-        anchor_clocks(std::move(shared)),
-        tag_clock(opts.tag_sync) {
+        anchor_clocks(std::move(shared)) {
     validate(o, site);
     if (!o.master.empty()) {
       master = site.find(o.master);
@@ -259,10 +269,10 @@ struct DtdoaTag::Impl {
       tof_master_ticks[i] = (site.anchors[i].p_world - pm).norm() / kSpeedOfLight_mps / kDwTick_s;
     if (!anchor_clocks) anchor_clocks = std::make_shared<DtdoaAnchorClocks>(n, o.anchor_sync);
     UWB_CHECK(anchor_clocks->size() == n, "DtdoaTag: shared anchor clocks of another site");
+    clocks = anchor_clocks.get();
     heard.assign(n, {});
     n_anchors = static_cast<int>(n);
     sigma2 = o.sigma_m / std::sqrt(2.0);
-    obs.reserve(n);
     diffs.reserve(n);
     arrivals.reserve(n);
     problem.anchors.reserve(n);
@@ -276,11 +286,16 @@ struct DtdoaTag::Impl {
       relayed_origin = f.m_tx1;
       relayed_origin_cycle = cycle;
     }
-    c.clock_resets += anchor_clocks->feed(k, f);
+    c.clock_resets += clocks->feed(k, f);
   }
 
   /// Takes one frame; a frame of a later cycle first closes the open one into `fix`.
   DtdoaEvent push(const DtdoaFrame& f, DtdoaFix& fix) {
+    return push_impl(f, [&]() -> DtdoaFix& { return fix; });
+  }
+  /// push with the fix's storage named only when a cycle closes (fix_of()).
+  template <class FixOf>
+  [[gnu::always_inline]] DtdoaEvent push_impl(const DtdoaFrame& f, FixOf&& fix_of) {
     ++c.frames;
     DtdoaEvent ev = DtdoaEvent::kNone;
     const int k = f.tx;
@@ -298,7 +313,7 @@ struct DtdoaTag::Impl {
       ++c.stale;
       return ev;
     }
-    if (cycle != kNoCycle && cyc > cycle) ev = close(fix);
+    if (cycle != kNoCycle && cyc > cycle) ev = close(fix_of());
     if (cycle == kNoCycle || cyc > cycle) {
       cycle = cyc;
       ++opened;  // every Heard of the last cycle is stale
@@ -320,12 +335,16 @@ struct DtdoaTag::Impl {
   }
 
   /// The record path of push.
-  void push(const DtdoaFrame& f, std::vector<Record>& out) {
-    const DtdoaEvent ev = push(f, record_fix);
-    if (ev != DtdoaEvent::kNone) emit(ev, record_fix, out);  // most frames close nothing
+  [[gnu::always_inline]] void push(const DtdoaFrame& f, std::vector<Record>& out) {
+    DtdoaFix* fix = nullptr;  // the thread's scratch, when a cycle closes (most frames close none)
+    const DtdoaEvent ev = push_impl(f, [&]() -> DtdoaFix& { return *(fix = &scratch().fix); });
+    if (ev != DtdoaEvent::kNone) emit(ev, *fix, out);
   }
   /// The same from an rx record sent by site anchor `tx_index` (DtdoaEngine's one call).
-  void push(const RxRecord& r, int tx_index, std::vector<Record>& out) { push(decode_inline(r, tx_index), out); }
+  /// Inline in DtdoaEngine::push (a call per record costs its saved registers).
+  [[gnu::always_inline]] void push(const RxRecord& r, int tx_index, std::vector<Record>& out) {
+    push(decode_inline(r, tx_index), out);
+  }
 
   /// One node's arrival sigma: sigma_m, or sigma_m / sqrt 2 with both of its frames.
   double sigma_of(int parts) const { return parts == 2 ? sigma2 : o.sigma_m; }
@@ -429,6 +448,8 @@ struct DtdoaTag::Impl {
     }
     const Arrival& r = arrivals[ref];
     const double sigma_ref = sigma_of(r.parts);
+    TagScratch& sc = scratch();
+    std::vector<solve::FixedTdoaObs>& obs = sc.obs;
     obs.clear();
     for (std::size_t a = 0; a < arrivals.size(); ++a) {
       if (a == ref) continue;
@@ -454,12 +475,12 @@ struct DtdoaTag::Impl {
       return o.solver.dim != 3 || (x.p_world.z() >= z_min - o.max_z_outside_m &&
                                    x.p_world.z() <= z_max + o.max_z_outside_m);
     };
-    Solved res = solve(p_ref, sigma_ref, start);
+    Solved res = solve(p_ref, sigma_ref, start, sc);
     bool ok = plausible(res);
     if (!ok && start) {
       // The warm start can sit in the wrong basin (a wrong fix taken, the tag moved on); the
       // closed form needs no start.
-      Solved cold = solve(p_ref, sigma_ref, nullptr);
+      Solved cold = solve(p_ref, sigma_ref, nullptr, sc);
       if (plausible(cold)) {
         res = cold;
         ok = true;
@@ -484,7 +505,8 @@ struct DtdoaTag::Impl {
     }
     speed_rejects = 0;
     have_fix = true;
-    lin_at = 1 - lin_at;  // the accepted solve's linear model (the last solve run)
+    if (res.lin) lin.assign(*res.lin);  // the accepted solve's (the last one run)
+    else lin.valid = false;
     last_p = res.p_world;
     last_t = t_fix;
     last_cov_trace = cov_trace;
@@ -530,22 +552,23 @@ struct DtdoaTag::Impl {
     double cost = 0;
     int iterations = 0;
     SolveStatus status = SolveStatus::kInvalidInput;
+    const solve::FixedTdoaLinearization<>* lin = nullptr;  // FixedTdoa's, valid or not; else null
   };
 
-  /// The cycle's differences (obs, against the reference at p_ref) through the shared TDoA
+  /// The cycle's differences (sc.obs, against the reference at p_ref) through the shared TDoA
   /// solver: FixedTdoa straight from obs (no TdoaProblem, nothing allocated), or
   /// solve_tdoa_general for the benchmark's side-by-side and for more than it holds. From the
-  /// last fix (start), FixedTdoa starts with the step its linear model predicts; the solve's own
-  /// goes to lin[1 - lin_at].
-  Solved solve(const Vec3& p_ref, double sigma_ref, const Vec3* start) {
+  /// last fix (start), FixedTdoa starts with the step its linear model (lin) predicts; the
+  /// solve's own is left in the thread's scratch (Solved::lin).
+  Solved solve(const Vec3& p_ref, double sigma_ref, const Vec3* start, TagScratch& sc) {
     Solved out;
-    auto& next = lin[1 - lin_at];
-    next.valid = false;
+    const std::vector<solve::FixedTdoaObs>& obs = sc.obs;
     const auto fixed = [&](auto& solver) {
+      sc.lin.valid = false;
+      out.lin = &sc.lin;
       out.status = solver.load(p_ref, sigma_ref, obs);  // options set once, in the constructor
       if (out.status != SolveStatus::kOk) return;
-      const auto& from = lin[lin_at];
-      const auto sol = start && from.valid ? solver.solve(from, &next) : solver.solve(start, &next);
+      const auto sol = start && lin.valid ? solver.solve(lin, &sc.lin) : solver.solve(start, &sc.lin);
       out.p_world = solver.to_world(sol.p);
       out.cov.setZero();
       out.cov.topLeftCorner(sol.cov.rows(), sol.cov.cols()) = sol.cov;
@@ -554,17 +577,14 @@ struct DtdoaTag::Impl {
       out.status = sol.status;
     };
     if (!o.general_solver && static_cast<int>(obs.size()) <= solve::kFixedTdoaCapacity) {
-      // The solver is scratch (loaded and solved within this call): one per thread, shared by
-      // the tags, so that a tag's own state stays small (a server holds thousands).
-      thread_local SolverScratch scratch;
-      if (scratch.owner != serial) {
-        const SolveStatus st = o.solver.dim == 3 ? scratch.fixed3.set_options(o.solver)
-                                                 : scratch.fixed2.set_options(o.solver);
+      // The solver is scratch (loaded and solved within this call): TagScratch.
+      if (sc.owner != serial) {
+        const SolveStatus st = o.solver.dim == 3 ? sc.fixed3.set_options(o.solver) : sc.fixed2.set_options(o.solver);
         UWB_CHECK(st == SolveStatus::kOk, "DtdoaTag: solver options validated in the constructor");
-        scratch.owner = serial;
+        sc.owner = serial;
       }
-      if (o.solver.dim == 3) fixed(scratch.fixed3);
-      else fixed(scratch.fixed2);
+      if (o.solver.dim == 3) fixed(sc.fixed3);
+      else fixed(sc.fixed2);
       return out;
     }
     problem.anchors.clear();
@@ -588,8 +608,8 @@ struct DtdoaTag::Impl {
 
   /// The record path of close.
   void close(std::vector<Record>& out) {
-    const DtdoaEvent ev = close(record_fix);
-    emit(ev, record_fix, out);
+    DtdoaFix& fix = scratch().fix;
+    emit(close(fix), fix, out);
   }
 
   /// A closed cycle as records: its tdoa records (emit_tdoa) and its position record.
@@ -664,7 +684,7 @@ DtdoaEngine::Route& DtdoaEngine::route_lookup(const std::string& rx) {
   auto it = route_.find(rx);  // a receiver out of the remembered order, or a new one
   if (it == route_.end()) {
     DtdoaTag& tag = tags_.emplace(rx, DtdoaTag(rx, site_, opts_, anchor_clocks_)).first->second;
-    it = route_.emplace(rx, Route{&tag}).first;
+    it = route_.emplace(rx, Route{tag.impl_.get()}).first;
     it->second.id = &it->first;
   }
   if (last_route_) last_route_->next = &it->second;
@@ -674,14 +694,14 @@ DtdoaEngine::Route& DtdoaEngine::route_lookup(const std::string& rx) {
 void DtdoaEngine::push(const Record& r, std::vector<Record>& out) {
   const auto* rx = std::get_if<RxRecord>(&r);
   if (!rx) return;
-  DtdoaTag* const tag = route(rx->rx).tag;  // a tag's pipeline, or null for an anchor
+  DtdoaTag::Impl* const tag = route(rx->rx).tag;  // a tag's pipeline, or null for an anchor
   if (!tag) return;  // only what tags hear
   // Every tag hears the same broadcast, so consecutive records mostly share their sender.
   if (!IdEq::same(rx->tx, last_tx_)) {
     last_tx_ = rx->tx;
     last_tx_index_ = site_->find(rx->tx);
   }
-  tag->impl_->push(*rx, last_tx_index_, out);
+  tag->push(*rx, last_tx_index_, out);
 }
 
 void DtdoaEngine::flush(std::vector<Record>& out) {

@@ -423,8 +423,9 @@ TEST(FixedTdoa, TheLinearizationIsTheSolutionsSensitivityToItsDifferences) {
       double max_h = 0, max_k = 0;
       constexpr double kEps_m = 1e-3;
       for (int k = 0; k < lin.m; ++k) {
-        max_h = std::max(max_h, std::abs(lin.h[k] - (dist(lin.p, kLab[k + 1], m) - dist(lin.p, kLab[0], m))));
-        EXPECT_EQ(Vec3(lin.ax[k], lin.ay[k], lin.az[k]), frame(kLab[k + 1])) << name(m);
+        const auto& row = lin.rows[k];
+        max_h = std::max(max_h, std::abs(row.h - (dist(lin.p, kLab[k + 1], m) - dist(lin.p, kLab[0], m))));
+        EXPECT_EQ(Vec3(row.ax, row.ay, row.az), frame(kLab[k + 1])) << name(m);
         Vec3 side[2];
         for (int sgn = 0; sgn < 2; ++sgn) {
           std::vector<FixedTdoaObs> moved = obs;
@@ -435,7 +436,7 @@ TEST(FixedTdoa, TheLinearizationIsTheSolutionsSensitivityToItsDifferences) {
           side[sgn] = solver.to_world(s2.p);
         }
         const Vec3 numeric = (side[1] - side[0]) / (2 * kEps_m);
-        for (int i = 0; i < D; ++i) max_k = std::max(max_k, std::abs(lin.K[i][k] - numeric(i)));
+        for (int i = 0; i < D; ++i) max_k = std::max(max_k, std::abs(row.K[i] - numeric(i)));
       }
       std::printf("[ linear   ] %s: |h - model| max %.1e m, |K - central difference| max %.1e\n", name(m), max_h,
                   max_k);
@@ -540,8 +541,8 @@ TEST(FixedTdoa, ALinearizationThatDoesNotApplyLeavesThePlainSolve) {
   other = make(kLab, Vec3(6.3, 3.2, 1.0), Mode::k3d, 0, true, noise, sigma);
   ASSERT_EQ(s.load(other, o), SolveStatus::kOk);
   FixedTdoa<3>::Linearization wrong = lin;
-  for (auto& row : wrong.K)
-    for (double& v : row) v *= -3;
+  for (auto& row : wrong.rows)
+    for (double& v : row.K) v *= -3;
   const auto refused = s.solve(wrong), plain = s.solve(&lin.p);
   EXPECT_EQ(refused.p, plain.p);
   EXPECT_EQ(refused.iterations, plain.iterations + 1);
@@ -549,6 +550,10 @@ TEST(FixedTdoa, ALinearizationThatDoesNotApplyLeavesThePlainSolve) {
   EXPECT_EQ(kept.status, SolveStatus::kOk);
   EXPECT_NE(kept.p, plain.p);
   EXPECT_LT((kept.p - plain.p).norm(), 1e-6);
+  // assign() keeps the rows in use: the copy predicts as the original does.
+  FixedTdoa<3>::Linearization copy;
+  copy.assign(lin);
+  EXPECT_EQ(s.solve(copy).p, kept.p);
   // Not valid: the closed-form start, as solve() without a start.
   FixedTdoa<3>::Linearization none;
   EXPECT_TRUE(same(s.solve(none), s.solve()));

@@ -70,19 +70,37 @@ struct FixedTdoaObs {
 /// differences, K = dp / d delta = (J^T C^-1 J)^-1 J^T C^-1 (Gauss-Newton's, at p; exact for
 /// noise-free differences). For new differences delta, p + K (delta - h) is the Gauss-Newton step
 /// from p, known without evaluating the model at p. Differences are as loaded,
-/// d(p, a_k) - d(p, reference), in load order; anchors in the measurement frame. Plain data: a
-/// DTDoA tag keeps the one of its last fix (about 1 kB).
+/// d(p, a_k) - d(p, reference), one row each in load order; anchors in the measurement frame.
+/// Plain data: a DTDoA tag keeps the one of its last fix, and a solve reads and writes only the
+/// rows in use (one row is 56 bytes).
 template <int MaxPairs = kFixedTdoaCapacity>
 struct FixedTdoaLinearization {
+  /// One difference: its anchor, the difference predicted at p, and dp / d delta.
+  struct Row {
+    double ax = 0, ay = 0, az = 0;  ///< the anchor
+    double h = 0;                   ///< the difference predicted at p
+    double K[3] = {0, 0, 0};        ///< dp_i / d delta (x, y and, in 3-D, z)
+  };
   bool valid = false;          ///< taken from a solve that converged (status kOk)
-  int dim = 0, m = 0;          ///< that solve's Dim and number of differences
+  int dim = 0, m = 0;          ///< that solve's Dim and number of differences (rows in use)
   Vec3 p = Vec3::Zero();       ///< its solution (site frame; in 2-D z is the known height, or 0)
   Vec3 ref = Vec3::Zero();     ///< its reference anchor
   double z_fixed = 0;          ///< its known height (2-D) ...
   bool planar = false;         ///< ... or planar mode
-  double ax[MaxPairs]{}, ay[MaxPairs]{}, az[MaxPairs]{};  ///< its other anchors
-  double h[MaxPairs]{};        ///< the differences predicted at p
-  double K[3][MaxPairs]{};     ///< dp_i / d delta_k (rows x, y and, in 3-D, z)
+  Row rows[MaxPairs];
+
+  /// Copies `o` with only its rows in use (the others are never read): what a tag does to keep
+  /// the model of a fix it accepts.
+  void assign(const FixedTdoaLinearization& o) {
+    valid = o.valid;
+    dim = o.dim;
+    m = o.m;
+    p = o.p;
+    ref = o.ref;
+    z_fixed = o.z_fixed;
+    planar = o.planar;
+    for (int k = 0; k < o.m; ++k) rows[k] = o.rows[k];
+  }
 };
 
 namespace detail {
@@ -296,11 +314,12 @@ class FixedTdoa {
     double s = 0, wr = 0;
     VecD dx = VecD::Zero();
     for (int k = 0; k < m_; ++k) {
-      const double r = hd_[k] - from.h[k];
+      const auto& row = from.rows[k];
+      const double r = hd_[k] - row.h;
       const double w = hw_[k] * r;
       s += w * r;
       wr += w;
-      for (int i = 0; i < Dim; ++i) dx(i) += from.K[i][k] * r;
+      for (int i = 0; i < Dim; ++i) dx(i) += row.K[i] * r;
     }
     const double cost0 = s - c_ * wr * wr;
     Point pts[2];
@@ -337,7 +356,10 @@ class FixedTdoa {
     if (from.dim != Dim || from.m != m_ || from.ref != ref_ || from.z_fixed != z_fixed_ || from.planar != planar_)
       return false;
     bool same = true;
-    for (int k = 0; k < m_; ++k) same &= from.ax[k] == hx_[k] && from.ay[k] == hy_[k] && from.az[k] == hz_[k];
+    for (int k = 0; k < m_; ++k) {
+      const auto& row = from.rows[k];
+      same &= row.ax == hx_[k] && row.ay == hy_[k] && row.az == hz_[k];
+    }
     return same;
   }
 
@@ -350,17 +372,18 @@ class FixedTdoa {
     for (int k = 0; k < m_; ++k)
       for (int i = 0; i < Dim; ++i) wj[i] += hw_[k] * (u[i][k] - pt.ur(i));
     for (int k = 0; k < m_; ++k) {
+      auto& row = lin.rows[k];
       double cj[Dim];
       for (int i = 0; i < Dim; ++i) cj[i] = hw_[k] * (u[i][k] - pt.ur(i) - c_ * wj[i]);
       for (int i = 0; i < Dim; ++i) {
         double v = 0;
         for (int l = 0; l < Dim; ++l) v += out.cov(i, l) * cj[l];
-        lin.K[i][k] = v;
+        row.K[i] = v;
       }
-      lin.h[k] = pt.rho[k] - pt.rho_ref;
-      lin.ax[k] = hx_[k];
-      lin.ay[k] = hy_[k];
-      lin.az[k] = hz_[k];
+      row.h = pt.rho[k] - pt.rho_ref;
+      row.ax = hx_[k];
+      row.ay = hy_[k];
+      row.az = hz_[k];
     }
     lin.dim = Dim;
     lin.m = m_;

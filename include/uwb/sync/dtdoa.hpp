@@ -234,7 +234,7 @@ class DtdoaEngine {
   // tag's records come in a burst), so the next receiver is nearly always the one
   // remembered, or the same, and a comparison of a few bytes replaces the hash lookup.
   struct Route {
-    DtdoaTag* tag = nullptr;
+    DtdoaTag::Impl* tag = nullptr;    // (the map's DtdoaTag holds it; one pointer less per record)
     const std::string* id = nullptr;  // the map's key
     Route* next = nullptr;            // who came after this receiver last time
   };
