@@ -102,15 +102,18 @@ Run time_pipeline(const Site& site, const std::vector<Record>& recs, sync::Dtdoa
   return run;
 }
 
-// Tags T0 .. T<n-1> sharing one site (as DtdoaEngine shares it) and, with `shared_fits`, one
-// set of anchor-master clock fits (else each tag fits every anchor itself).
+// Tags T0 .. T<n-1> sharing one site and one copy of the options (as DtdoaEngine shares them)
+// and, with `shared_fits`, one set of anchor-master clock fits (else each tag fits every anchor
+// itself).
 std::vector<sync::DtdoaTag> make_tags(const Site& site, const sync::DtdoaOptions& o, int tags, bool shared_fits) {
   std::vector<sync::DtdoaTag> pipes;
   pipes.reserve(static_cast<std::size_t>(tags));
   const auto clocks =
       shared_fits ? std::make_shared<sync::DtdoaAnchorClocks>(site.anchors.size(), o.anchor_sync) : nullptr;
   const auto shared_site = std::make_shared<const Site>(site);
-  for (int i = 0; i < tags; ++i) pipes.emplace_back(std::string("T").append(std::to_string(i)), shared_site, o, clocks);
+  const auto shared_opts = std::make_shared<const sync::DtdoaOptions>(o);
+  for (int i = 0; i < tags; ++i)
+    pipes.emplace_back(std::string("T").append(std::to_string(i)), shared_site, shared_opts, clocks);
   return pipes;
 }
 

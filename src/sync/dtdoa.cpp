@@ -202,6 +202,7 @@ struct alignas(64) DtdoaTag::Impl {
   // The master's first-frame TX stamp of the open cycle, as an anchor relayed it.
   std::int64_t relayed_origin = 0, relayed_origin_cycle = kNoCycle;
   DtdoaAnchorClocks* clocks = nullptr;  // *anchor_clocks
+  const DtdoaOptions& o;                // *opts_owner
   DtdoaCounters c;
   ClockTracker tag_clock;  // (the master's frames)
 
@@ -209,7 +210,7 @@ struct alignas(64) DtdoaTag::Impl {
   std::uint64_t serial = next_tag_serial.fetch_add(1, std::memory_order_relaxed);
   std::shared_ptr<const Site> site_owner;  // shared by the tags of one DtdoaEngine
   const Site& site;
-  DtdoaOptions o;
+  std::shared_ptr<const DtdoaOptions> opts_owner;  // the same
   std::vector<double> tof_master_ticks;  // master-anchor flight, master ticks (2.34)
   double z_min = 0, z_max = 0;            // the anchors' height range
   std::shared_ptr<DtdoaAnchorClocks> anchor_clocks;  // own, or shared with the engine's tags
@@ -242,13 +243,14 @@ struct alignas(64) DtdoaTag::Impl {
   bool debug = std::getenv("UWB_DTDOA_DEBUG") != nullptr;
   double sigma2 = 0;  // sigma_m / sqrt 2
 
-  Impl(std::string id_, std::shared_ptr<const Site> s, const DtdoaOptions& opts,
+  Impl(std::string id_, std::shared_ptr<const Site> s, std::shared_ptr<const DtdoaOptions> opts,
        std::shared_ptr<DtdoaAnchorClocks> shared)
-      : tag_clock(opts.tag_sync),
+      : o(*opts),
+        tag_clock(opts->tag_sync),
         id(std::move(id_)),
         site_owner(std::move(s)),
         site(*site_owner),
-        o(opts),
+        opts_owner(std::move(opts)),
         anchor_clocks(std::move(shared)) {
     validate(o, site);
     if (!o.master.empty()) {
@@ -648,7 +650,12 @@ DtdoaTag::DtdoaTag(std::string id, const Site& site, const DtdoaOptions& opts,
     : DtdoaTag(std::move(id), std::make_shared<const Site>(site), opts, std::move(anchor_clocks)) {}
 DtdoaTag::DtdoaTag(std::string id, std::shared_ptr<const Site> site, const DtdoaOptions& opts,
                    std::shared_ptr<DtdoaAnchorClocks> anchor_clocks)
-    : impl_(std::make_unique<Impl>(std::move(id), std::move(site), opts, std::move(anchor_clocks))) {}
+    : DtdoaTag(std::move(id), std::move(site), std::make_shared<const DtdoaOptions>(opts), std::move(anchor_clocks)) {}
+DtdoaTag::DtdoaTag(std::string id, std::shared_ptr<const Site> site, std::shared_ptr<const DtdoaOptions> opts,
+                   std::shared_ptr<DtdoaAnchorClocks> anchor_clocks)
+    : impl_(std::make_unique<Impl>(std::move(id), std::move(site),
+                                   opts ? std::move(opts) : std::make_shared<const DtdoaOptions>(),
+                                   std::move(anchor_clocks))) {}
 DtdoaTag::~DtdoaTag() = default;
 DtdoaTag::DtdoaTag(DtdoaTag&&) noexcept = default;
 DtdoaTag& DtdoaTag::operator=(DtdoaTag&&) noexcept = default;
@@ -662,13 +669,13 @@ const DtdoaCounters& DtdoaTag::counters() const noexcept { return impl_->c; }
 const std::string& DtdoaTag::id() const noexcept { return impl_->id; }
 
 DtdoaEngine::DtdoaEngine(const Site& site, DtdoaOptions opts)
-    : site_(std::make_shared<const Site>(site)), opts_(std::move(opts)) {
-  validate(opts_, *site_);
+    : site_(std::make_shared<const Site>(site)), opts_(std::make_shared<const DtdoaOptions>(std::move(opts))) {
+  validate(*opts_, *site_);
   for (const Anchor& a : site_->anchors) {  // what anchors hear: not ours
     auto& [id, r] = *route_.emplace(a.id, Route{}).first;
     r.id = &id;
   }
-  anchor_clocks_ = std::make_shared<DtdoaAnchorClocks>(site_->anchors.size(), opts_.anchor_sync);
+  anchor_clocks_ = std::make_shared<DtdoaAnchorClocks>(site_->anchors.size(), opts_->anchor_sync);
 }
 
 inline DtdoaEngine::Route& DtdoaEngine::route(const std::string& rx) {

@@ -184,6 +184,10 @@ class DtdoaTag {
   /// state, a few kB).
   DtdoaTag(std::string id, std::shared_ptr<const Site> site, const DtdoaOptions& opts,
            std::shared_ptr<DtdoaAnchorClocks> anchor_clocks = nullptr);
+  /// The same with the options shared too (DtdoaEngine's tags: a server's tags then read one
+  /// copy, which stays in cache; null: the defaults).
+  DtdoaTag(std::string id, std::shared_ptr<const Site> site, std::shared_ptr<const DtdoaOptions> opts,
+           std::shared_ptr<DtdoaAnchorClocks> anchor_clocks = nullptr);
   ~DtdoaTag();
   DtdoaTag(DtdoaTag&&) noexcept;
   DtdoaTag& operator=(DtdoaTag&&) noexcept;
@@ -225,7 +229,7 @@ class DtdoaEngine {
 
  private:
   std::shared_ptr<const Site> site_;  // shared with every tag
-  DtdoaOptions opts_;
+  std::shared_ptr<const DtdoaOptions> opts_;  // the same
   std::map<std::string, DtdoaTag, std::less<>> tags_;  // ordered: flush and per_tag by id
   std::shared_ptr<DtdoaAnchorClocks> anchor_clocks_;   // shared by every tag
   // The per-record routing by receiver id: a tag's pipeline, or null for a site anchor (map
