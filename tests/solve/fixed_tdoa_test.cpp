@@ -397,11 +397,13 @@ TEST(FixedTdoa, TheChordStopEndsBothSolversAlikeAndWithinTheTolerance) {
   }
 }
 
-// FixedTdoaLinearization from a converged solve: h is what the model predicts at the solution,
-// and K its sensitivity to the differences. Noise-free, the solution fits every difference, so
-// Gauss-Newton's K is the true derivative: each column against a central difference of 1 nm
-// solves with that difference moved by 1 mm.
-TEST(FixedTdoa, TheLinearizationIsTheSolutionsSensitivityToItsDifferences) {
+// FixedTdoaLinearization from a converged solve: h is what the model predicts at the solution, j
+// its gradient (against central differences of the distances), cov the solve's covariance; and
+// predict(), the Gauss-Newton step it gives for new differences, is the solution's sensitivity
+// to them: noise-free, the solution fits every difference, so Gauss-Newton's first-order change
+// is the true one, here against a central difference of 1 nm solves with one difference moved
+// by 1 mm.
+TEST(FixedTdoa, TheLinearizationPredictsTheSolutionsChangeWithItsDifferences) {
   for (Mode m : {Mode::k3d, Mode::kPlanar, Mode::kKnownHeight}) {
     const Vec3 truth(6.1, 3.3, kHeight_m);
     std::vector<FixedTdoaObs> obs;
@@ -420,27 +422,38 @@ TEST(FixedTdoa, TheLinearizationIsTheSolutionsSensitivityToItsDifferences) {
       ASSERT_EQ(lin.m, static_cast<int>(obs.size()));
       EXPECT_LT((lin.p - p).norm(), 1e-6) << name(m);
       EXPECT_EQ(lin.ref, frame(kLab[0])) << name(m);
-      double max_h = 0, max_k = 0;
-      constexpr double kEps_m = 1e-3;
+      EXPECT_LT((lin.cov.template topLeftCorner<D, D>() - sol.cov).norm(), 1e-15) << name(m);
+      EXPECT_LT((solver.predict(lin) - lin.p).norm(), 1e-9) << name(m);  // its own differences: no step
+      double max_h = 0, max_j = 0, max_k = 0;
+      constexpr double kEps_m = 1e-3, kStep_m = 1e-6;
+      const auto h_at = [&](const Vec3& q, int k) { return dist(q, kLab[k + 1], m) - dist(q, kLab[0], m); };
       for (int k = 0; k < lin.m; ++k) {
         const auto& row = lin.rows[k];
-        max_h = std::max(max_h, std::abs(row.h - (dist(lin.p, kLab[k + 1], m) - dist(lin.p, kLab[0], m))));
+        max_h = std::max(max_h, std::abs(row.h - h_at(lin.p, k)));
+        for (int i = 0; i < D; ++i) {
+          Vec3 e = Vec3::Zero();
+          e(i) = kStep_m;
+          max_j = std::max(max_j, std::abs(row.j[i] - (h_at(lin.p + e, k) - h_at(lin.p - e, k)) / (2 * kStep_m)));
+        }
         EXPECT_EQ(Vec3(row.ax, row.ay, row.az), frame(kLab[k + 1])) << name(m);
-        Vec3 side[2];
+        Vec3 side[2], predicted[2];
         for (int sgn = 0; sgn < 2; ++sgn) {
           std::vector<FixedTdoaObs> moved = obs;
           moved[static_cast<std::size_t>(k)].ddiff_m += sgn ? kEps_m : -kEps_m;
           ASSERT_EQ(solver.load(kLab[0], 0.15, moved), SolveStatus::kOk);
+          predicted[sgn] = solver.predict(lin);
           const auto s2 = solver.solve(&lin.p);
           ASSERT_EQ(s2.status, SolveStatus::kOk) << name(m);
           side[sgn] = solver.to_world(s2.p);
         }
         const Vec3 numeric = (side[1] - side[0]) / (2 * kEps_m);
-        for (int i = 0; i < D; ++i) max_k = std::max(max_k, std::abs(row.K[i] - numeric(i)));
+        const Vec3 linear = (predicted[1] - predicted[0]) / (2 * kEps_m);
+        max_k = std::max(max_k, (linear - numeric).cwiseAbs().maxCoeff());
       }
-      std::printf("[ linear   ] %s: |h - model| max %.1e m, |K - central difference| max %.1e\n", name(m), max_h,
-                  max_k);
+      std::printf("[ linear   ] %s: |h - model| max %.1e m, |j - central difference| max %.1e, |dp/ddelta "
+                  "predicted - solved| max %.1e\n", name(m), max_h, max_j, max_k);
       EXPECT_LT(max_h, 1e-9) << name(m);
+      EXPECT_LT(max_j, 1e-8) << name(m);
       EXPECT_LT(max_k, 1e-4) << name(m);
     };
     if (m == Mode::k3d) run(FixedTdoa<3>{});
@@ -537,12 +550,13 @@ TEST(FixedTdoa, ALinearizationThatDoesNotApplyLeavesThePlainSolve) {
   other = make(kLab, Vec3(6.2, 3.1, 1.1), Mode::k3d, 1, true, noise, sigma);
   ASSERT_EQ(s.load(other, o), SolveStatus::kOk);
   EXPECT_TRUE(same(s.solve(lin), s.solve(&lin.p)));
+  EXPECT_EQ(s.predict(lin), lin.p);  // (other anchors: no prediction)
   // The right anchors, a model that points the wrong way: refused, one iteration later.
   other = make(kLab, Vec3(6.3, 3.2, 1.0), Mode::k3d, 0, true, noise, sigma);
   ASSERT_EQ(s.load(other, o), SolveStatus::kOk);
   FixedTdoa<3>::Linearization wrong = lin;
   for (auto& row : wrong.rows)
-    for (double& v : row.K) v *= -3;
+    for (double& v : row.j) v *= -3;
   const auto refused = s.solve(wrong), plain = s.solve(&lin.p);
   EXPECT_EQ(refused.p, plain.p);
   EXPECT_EQ(refused.iterations, plain.iterations + 1);

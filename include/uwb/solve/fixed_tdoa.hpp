@@ -65,21 +65,22 @@ struct FixedTdoaObs {
 };
 
 /// A converged FixedTdoa solve's linear model at its solution p, for the next solve of a problem
-/// with the same anchors (FixedTdoa::solve(const FixedTdoaLinearization&, ...)): the differences
-/// the model predicts at p, h_k = d(p, a_k) - d(p, a_ref), and the solution's sensitivity to the
-/// differences, K = dp / d delta = (J^T C^-1 J)^-1 J^T C^-1 (Gauss-Newton's, at p; exact for
-/// noise-free differences). For new differences delta, p + K (delta - h) is the Gauss-Newton step
-/// from p, known without evaluating the model at p. Differences are as loaded,
-/// d(p, a_k) - d(p, reference), one row each in load order; anchors in the measurement frame.
-/// Plain data: a DTDoA tag keeps the one of its last fix, and a solve reads and writes only the
-/// rows in use (one row is 56 bytes).
+/// with the same anchors (FixedTdoa::solve(const FixedTdoaLinearization&, ...)): per difference
+/// the value the model predicts at p, h_k = d(p, a_k) - d(p, a_ref), and its gradient, the
+/// Jacobian row j_k = u_k - u_ref (unit vectors from the anchors to p), and the inverse normal
+/// matrix cov = (J^T C^-1 J)^-1 of the solve (its covariance). For new differences delta the
+/// Gauss-Newton step from p is then cov J^T C^-1 (delta - h), without evaluating the model at p
+/// (FixedTdoa::predict); for noise-free differences, cov J^T C^-1 is the solution's sensitivity
+/// dp / d delta. Differences are as loaded, d(p, a_k) - d(p, reference), one row each in load
+/// order; anchors in the measurement frame. Plain data: a DTDoA tag keeps the one of its last
+/// fix, and a solve reads and writes only the rows in use (one row is 56 bytes).
 template <int MaxPairs = kFixedTdoaCapacity>
 struct FixedTdoaLinearization {
-  /// One difference: its anchor, the difference predicted at p, and dp / d delta.
+  /// One difference: its anchor, the difference predicted at p, and its Jacobian row there.
   struct Row {
     double ax = 0, ay = 0, az = 0;  ///< the anchor
     double h = 0;                   ///< the difference predicted at p
-    double K[3] = {0, 0, 0};        ///< dp_i / d delta (x, y and, in 3-D, z)
+    double j[3] = {0, 0, 0};        ///< d h / d p (x, y and, in 3-D, z)
   };
   bool valid = false;          ///< taken from a solve that converged (status kOk)
   int dim = 0, m = 0;          ///< that solve's Dim and number of differences (rows in use)
@@ -87,6 +88,7 @@ struct FixedTdoaLinearization {
   Vec3 ref = Vec3::Zero();     ///< its reference anchor
   double z_fixed = 0;          ///< its known height (2-D) ...
   bool planar = false;         ///< ... or planar mode
+  Mat3 cov = Mat3::Zero();     ///< its covariance (the top-left dim x dim block)
   Row rows[MaxPairs];
 
   /// Copies `o` with only its rows in use (the others are never read): what a tag does to keep
@@ -99,6 +101,7 @@ struct FixedTdoaLinearization {
     ref = o.ref;
     z_fixed = o.z_fixed;
     planar = o.planar;
+    cov = o.cov;
     for (int k = 0; k < o.m; ++k) rows[k] = o.rows[k];
   }
 };
@@ -296,32 +299,34 @@ class FixedTdoa {
     return refine(x, pts, 0, lin);
   }
 
+  /// Where solve(from) takes its first step, for the loaded differences (site frame): from.p
+  /// plus the Gauss-Newton step there, from.cov J^T C^-1 (delta - h) with this problem's
+  /// weights; from.p itself when `from` does not apply (not valid, or other anchors, reference
+  /// or height). With noise-free differences near those of `from`, predict() - from.p is the
+  /// solution's first-order change.
+  Vec3 predict(const Linearization& from) const {
+    if (!from.valid || m_ < Dim || !same_anchors(from)) return from.p;
+    double cost0 = 0;
+    return to_world(from.p.template head<Dim>() + predicted_step(from, cost0));
+  }
+
   /// The next solve after one that left `from` (a DTDoA tag's next cycle: the same anchors, the
   /// differences changed): solve(&from.p), except that its first step is the Gauss-Newton step
-  /// `from` predicts, p + K (delta - h), taken without evaluating the model at p. The step is
-  /// kept, as Levenberg-Marquardt keeps a step, when it does not raise the whitened cost (known at
-  /// p from the residuals delta - h there); else the solve goes on from p as solve(&from.p) does,
-  /// one model evaluation later. The step counts as an iteration. When `from` is not valid, or
-  /// was taken on other anchors, reference or height (or Options::max_iterations is 1):
-  /// solve(&from.p), or the closed-form start when it is not valid. `lin` as in solve().
+  /// of predict(), taken without evaluating the model at from.p (from.cov stands in for the
+  /// normal matrix there). The step is kept, as Levenberg-Marquardt keeps a step, when it does
+  /// not raise the whitened cost (known at p from the residuals delta - h there); else the solve
+  /// goes on from p as solve(&from.p) does, one model evaluation later. The step counts as an
+  /// iteration. When `from` is not valid, or was taken on other anchors, reference or height
+  /// (or Options::max_iterations is 1): solve(&from.p), or the closed-form start when it is not
+  /// valid. `lin` as in solve().
   Solution solve(const Linearization& from, Linearization* lin = nullptr) const {
     if (!from.valid) return solve(nullptr, lin);
     if (m_ < Dim || max_iterations_ < 2 || !same_anchors(from)) return solve(&from.p, lin);
     if (lin) lin->valid = false;
     VecD x = from.p.template head<Dim>();
     if ((to_world(x) - centroid_).norm() > max_distance_) return finish(centroid_.template head<Dim>(), SolveStatus::kDiverged);
-    // The residuals at p and the whitened cost there (evaluate_point's, by Sherman-Morrison).
-    double s = 0, wr = 0;
-    VecD dx = VecD::Zero();
-    for (int k = 0; k < m_; ++k) {
-      const auto& row = from.rows[k];
-      const double r = hd_[k] - row.h;
-      const double w = hw_[k] * r;
-      s += w * r;
-      wr += w;
-      for (int i = 0; i < Dim; ++i) dx(i) += row.K[i] * r;
-    }
-    const double cost0 = s - c_ * wr * wr;
+    double cost0 = 0;
+    const VecD dx = predicted_step(from, cost0);
     Point pts[2];
     const VecD x1 = x + dx;
     if (detail::all_finite(x1) && (to_world(x1) - centroid_).squaredNorm() <= max_distance_ * max_distance_) {
@@ -338,6 +343,28 @@ class FixedTdoa {
   using MatD1 = Eigen::Matrix<double, Dim + 1, Dim + 1>;
 
   struct Point;
+
+  /// The Gauss-Newton step at from.p (same anchors) for the loaded differences, from.cov
+  /// J^T C^-1 r with r = delta - h, J^T C^-1 r = sum_k w_k r_k j_k - c (sum_k w_k j_k)
+  /// (sum_k w_k r_k) by Sherman-Morrison; and the whitened cost at from.p in `cost0`.
+  VecD predicted_step(const Linearization& from, double& cost0) const {
+    double s = 0, wr = 0;
+    VecD wjr = VecD::Zero(), wj = VecD::Zero();
+    for (int k = 0; k < m_; ++k) {
+      const auto& row = from.rows[k];
+      const double r = hd_[k] - row.h;
+      const double w = hw_[k] * r;
+      s += w * r;
+      wr += w;
+      for (int i = 0; i < Dim; ++i) {
+        wjr(i) += w * row.j[i];
+        wj(i) += hw_[k] * row.j[i];
+      }
+    }
+    cost0 = s - c_ * wr * wr;
+    const VecD g = wjr - (c_ * wr) * wj;
+    return from.cov.template topLeftCorner<Dim, Dim>() * g;
+  }
 
   /// gn_impl from x (pts[0] of two evaluated there, `iterations` steps taken so far), the solution, and
   /// with `lin` its linear model.
@@ -364,22 +391,12 @@ class FixedTdoa {
   }
 
   /// The linear model at the solution `out` from the point its covariance was taken at (within
-  /// the step tolerance of it): h_k = rho_k - rho_ref and K = cov J^T C^-1, with the rows of
-  /// C^-1 J = w_k (j_k - c sum_l w_l j_l) by Sherman-Morrison (j_k = u_k - u_ref).
+  /// the step tolerance of it): h_k = rho_k - rho_ref and j_k = u_k - u_ref there.
   void linearize(const Solution& out, const Point& pt, Linearization& lin) const {
     const double* u[3] = {pt.ux, pt.uy, pt.uz};
-    double wj[Dim] = {};
-    for (int k = 0; k < m_; ++k)
-      for (int i = 0; i < Dim; ++i) wj[i] += hw_[k] * (u[i][k] - pt.ur(i));
     for (int k = 0; k < m_; ++k) {
       auto& row = lin.rows[k];
-      double cj[Dim];
-      for (int i = 0; i < Dim; ++i) cj[i] = hw_[k] * (u[i][k] - pt.ur(i) - c_ * wj[i]);
-      for (int i = 0; i < Dim; ++i) {
-        double v = 0;
-        for (int l = 0; l < Dim; ++l) v += out.cov(i, l) * cj[l];
-        row.K[i] = v;
-      }
+      for (int i = 0; i < Dim; ++i) row.j[i] = u[i][k] - pt.ur(i);
       row.h = pt.rho[k] - pt.rho_ref;
       row.ax = hx_[k];
       row.ay = hy_[k];
@@ -391,6 +408,7 @@ class FixedTdoa {
     lin.ref = ref_;
     lin.z_fixed = z_fixed_;
     lin.planar = planar_;
+    lin.cov.template topLeftCorner<Dim, Dim>() = out.cov;
     lin.valid = true;
   }
 
