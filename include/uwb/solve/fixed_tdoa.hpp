@@ -23,7 +23,10 @@
 ///    |step| / rho relative (the Hessian changes that little over it); when that chord step
 ///    is under half the tolerance it is taken as the last one, which saves the final Hessian
 ///    and factorisation a solve spends only to find its step below the tolerance;
-///  - the same Options, statuses, iteration count and fallback points as solve_tdoa.
+///  - the same Options, statuses, iteration count and fallback points as solve_tdoa;
+///  - beyond the general path: a solve can leave its solution's linear model
+///    (FixedTdoaLinearization) for the next solve of the same anchors, solve(lin), whose first
+///    step is the Gauss-Newton step that model predicts (a DTDoA tag's next cycle).
 /// solve_tdoa / solve_tdoa_linear route every problem that fits (fits()) through it, via
 /// solve_tdoa_fixed() below; FixedTdoa itself returns a FixedSolution and allocates nothing.
 ///
