@@ -296,6 +296,13 @@ TEST(FixedTdoa, DtdoaLoadEqualsProblemLoad) {
 
 // Warm starts as DTDoA makes them: a tag in the lab, per-anchor TOA noise of 0.1 m, and a
 // start one fix-noise away (0.3 m per axis; in the plane at the known height in 2-D).
+/// A test's seed, printed and recorded (the test's XML property) before its first draw.
+unsigned announced(unsigned seed) {
+  std::printf("[ seed     ] %u\n", seed);
+  ::testing::Test::RecordProperty("seed", std::to_string(seed));
+  return seed;
+}
+
 struct WarmStarts {
   explicit WarmStarts(unsigned seed) : rng(seed) {}
   static constexpr double kToaSigma_m = 0.1, kStartSigma_m = 0.3;
@@ -324,10 +331,7 @@ struct WarmStarts {
 // model (near a singular Hessian the Newton step runs metres to tens of metres, and shortening
 // it took several more trials): 50 and 9.
 TEST(FixedTdoa, WarmStartsOneFixNoiseAwayConvergeQuicklyAndToTheTightMinimum) {
-  const unsigned seed = 20261221;
-  std::printf("[ seed     ] %u\n", seed);
-  RecordProperty("seed", std::to_string(seed));
-  WarmStarts warm(seed);
+  WarmStarts warm(announced(20261221));
   constexpr int kTags = 3000;
   for (Mode m : {Mode::k3d, Mode::kKnownHeight}) {
     Options loose = options(m), tight = options(m);
@@ -361,10 +365,7 @@ TEST(FixedTdoa, WarmStartsOneFixNoiseAwayConvergeQuicklyAndToTheTightMinimum) {
 // differ by 3e-6 m and this fails (the iteration counts agree: the chord step counts as one,
 // like the final step under the tolerance it replaces).
 TEST(FixedTdoa, TheChordStopEndsBothSolversAlikeAndWithinTheTolerance) {
-  const unsigned seed = 20261222;
-  std::printf("[ seed     ] %u\n", seed);
-  RecordProperty("seed", std::to_string(seed));
-  WarmStarts warm(seed);
+  WarmStarts warm(announced(20261222));
   constexpr int kTags = 1000;
   constexpr double kTol_m = 1e-4;
   for (Mode m : {Mode::k3d, Mode::kKnownHeight}) {
@@ -466,10 +467,7 @@ TEST(FixedTdoa, TheLinearizationPredictsTheSolutionsChangeWithItsDifferences) {
 // 1 nm solve), and a prediction it refuses leaves exactly solve(&lin.p)'s path, one iteration
 // later. Each case is one static tag over two cycles with independent noise.
 TEST(FixedTdoa, ASolveFromTheLastLinearizationEndsWhereASolveFromItsPointEnds) {
-  const unsigned seed = 20261223;
-  std::printf("[ seed     ] %u\n", seed);
-  RecordProperty("seed", std::to_string(seed));
-  WarmStarts warm(seed);
+  WarmStarts warm(announced(20261223));
   constexpr int kTags = 1000;
   constexpr double kTol_m = 1e-4;
   for (Mode m : {Mode::k3d, Mode::kKnownHeight}) {
