@@ -507,7 +507,7 @@ struct alignas(64) DtdoaTag::Impl {
     }
     speed_rejects = 0;
     have_fix = true;
-    if (res.lin) lin.assign(*res.lin);  // the accepted solve's (the last one run)
+    if (res.lin && res.lin->valid) lin.assign(*res.lin);  // the accepted solve's (the last one run)
     else lin.valid = false;
     last_p = res.p_world;
     last_t = t_fix;
