@@ -1,15 +1,18 @@
-// The DTDoA tag pipeline's speed (issue: >= 1,000,000 fixes per second per core), seven ways in
+// The DTDoA tag pipeline's speed (issue: >= 1,000,000 fixes per second per core), eight ways in
 // the same run: the fast path (decoded frames -> DtdoaTag -> DtdoaFix values), with the anchor
 // clock fits shared by the tags (as DtdoaEngine does) and per tag; decoded frames
 // -> position records; rx records in memory -> each tag's DtdoaTag -> position records; the
-// same records through uwb::sync::DtdoaEngine (routed by receiver id), and that on the
-// general (dynamic-size) TDoA solver; and the engine on two threads, the tags split in two.
+// same records through uwb::sync::DtdoaEngine (routed by receiver id), streamed from the whole
+// run's records in memory and in batches that a reader has just written (what a live server
+// pushes), and the engine on the general (dynamic-size) TDoA solver; and the engine on two
+// threads, the tags split in two.
 // The records come from the simulator: the thesis lab (master + 5 anchors, 3 ms slots, 1.1 ms
 // pair gap), static tags spread over the room, hanyang channel, 0.45 ns jitter.
 //
-//   uwb_dtdoa_rate [--tags N] [--seconds S] [--seed N] [--height] [--rounds N] [--profile ROUNDS]
-//                  [--profile-records] [--step-tol M] [--lambda0 L] [--csv FILE]
+//   uwb_dtdoa_rate [--tags N] [--seconds S] [--seed N] [--height] [--rounds N] [--batch N]
+//                  [--profile ROUNDS] [--profile-records] [--step-tol M] [--lambda0 L] [--csv FILE]
 //
+// --batch N: the records of the batched path per batch (1024).
 // --csv FILE writes one row per path (path, fixes, seconds, fixes_per_s, us_per_fix) of the
 // best rounds; bench/dtdoa_rate.gp draws docs/img/dtdoa_rate.png from a 3-D and a 2-D file.
 #include <algorithm>
@@ -33,6 +36,7 @@ struct Args {
   std::uint64_t seed = 1;
   bool height = false;
   int rounds = 5;           // timed rounds after a warm-up; the best of each path is reported
+  int batch = 1024;         // records per batch of the batched records path
   int profile_rounds = 0;  // > 0: only the decoded-frames path, this many times (for perf)
   bool profile_records = false;  // with --profile: the records path instead
   double step_tol_m = 0;   // > 0: the solver's step tolerance instead of DtdoaOptions' default
@@ -58,11 +62,18 @@ Args parse(int argc, char** argv) {
     else if (k == "--profile") a.profile_rounds = std::atoi(next());
     else if (k == "--profile-records") a.profile_records = true;
     else if (k == "--rounds") a.rounds = std::max(1, std::atoi(next()));
+    else if (k == "--batch") {
+      a.batch = std::atoi(next());
+      if (a.batch < 1) {
+        std::fprintf(stderr, "uwb_dtdoa_rate: --batch must be at least 1\n");
+        std::exit(2);
+      }
+    }
     else if (k == "--step-tol") a.step_tol_m = std::atof(next());
     else if (k == "--lambda0") a.lambda0 = std::atof(next());
     else if (k == "--csv") a.csv = next();
     else {
-      std::fprintf(stderr, "usage: uwb_dtdoa_rate [--tags N] [--seconds S] [--seed N] [--height] [--rounds N] [--profile ROUNDS [--profile-records]] [--step-tol M] [--lambda0 L] [--csv FILE]\n");
+      std::fprintf(stderr, "usage: uwb_dtdoa_rate [--tags N] [--seconds S] [--seed N] [--height] [--rounds N] [--batch N] [--profile ROUNDS [--profile-records]] [--step-tol M] [--lambda0 L] [--csv FILE]\n");
       std::exit(k == "--help" || k == "-h" ? 0 : 2);
     }
   }
@@ -99,6 +110,39 @@ Run time_pipeline(const Site& site, const std::vector<Record>& recs, sync::Dtdoa
   Run run;
   run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   run.fixes = out.size();
+  return run;
+}
+
+// The records path as a live server runs it: records come in batches that its reader has just
+// written (decoded from the wire or a file), so they are in cache when pushed, and each batch's
+// fixes are handed on (the output buffer reused). Only the pushes are timed: bringing a batch
+// into cache is the reader's work, done here by copying it from the run's records (assigning
+// over the last batch's, so its strings and payloads keep their storage). time_pipeline
+// instead streams all of the run's records (about 400 bytes each with the relayed payload) from
+// memory once, as a replay of a stored run does.
+Run time_batches(const Site& site, const std::vector<Record>& recs, std::size_t batch, sync::DtdoaOptions o) {
+  o.emit_tdoa = false;
+  sync::DtdoaEngine engine(site, o);
+  std::vector<Record> in(std::min(batch, recs.size())), out;
+  out.reserve(in.size());
+  Run run;
+  std::chrono::steady_clock::duration pushing{};
+  for (std::size_t i = 0; i < recs.size(); i += batch) {
+    const std::size_t n = std::min(batch, recs.size() - i);
+    const auto first = recs.begin() + static_cast<std::ptrdiff_t>(i);
+    std::copy(first, first + static_cast<std::ptrdiff_t>(n), in.begin());
+    out.clear();
+    const auto t0 = std::chrono::steady_clock::now();
+    for (std::size_t k = 0; k < n; ++k) engine.push(in[k], out);
+    pushing += std::chrono::steady_clock::now() - t0;
+    run.fixes += out.size();
+  }
+  out.clear();
+  const auto t0 = std::chrono::steady_clock::now();
+  engine.flush(out);
+  pushing += std::chrono::steady_clock::now() - t0;
+  run.fixes += out.size();
+  run.seconds = std::chrono::duration<double>(pushing).count();
   return run;
 }
 
@@ -282,7 +326,7 @@ int main(int argc, char** argv) {
   for (std::size_t i = 0; i < recs.size(); ++i) shards[static_cast<std::size_t>(rx_tag[i] % 2)].push_back(recs[i]);
   // Interleaved rounds (the first a warm-up); each path's best round is reported, which on a
   // shared machine is the one least disturbed by other work.
-  Run fixed, gen, fr, fast, own, tr, sh;
+  Run fixed, gen, fr, fast, own, tr, sh, bt;
   const auto best = [](Run& b, const Run& r) {
     if (b.fixes == 0 || r.seconds < b.seconds) b = r;
   };
@@ -292,7 +336,9 @@ int main(int argc, char** argv) {
     const Run w1 = time_fast(site, frames, a.tags, o, false);
     const Run t1 = time_tag_records(site, recs, rx_tag, a.tags, o);
     const Run s1 = time_sharded(site, shards, o);
+    const Run b1 = time_batches(site, recs, static_cast<std::size_t>(a.batch), o);
     if (round == 0) continue;
+    best(bt, b1);
     best(tr, t1);
     best(sh, s1);
     best(fixed, f1);
@@ -320,6 +366,8 @@ int main(int argc, char** argv) {
               tr.fixes, tr.seconds, tr.fixes / tr.seconds, 1e6 * tr.seconds / tr.fixes);
   std::printf("  records, fixed-size solver:   %zu fixes in %.3f s = %.0f fixes/s (%.2f us/fix)\n",
               fixed.fixes, fixed.seconds, fixed.fixes / fixed.seconds, 1e6 * fixed.seconds / fixed.fixes);
+  std::printf("  records, batches of %-9d %zu fixes in %.3f s = %.0f fixes/s (%.2f us/fix)\n", a.batch, bt.fixes,
+              bt.seconds, bt.fixes / bt.seconds, 1e6 * bt.seconds / bt.fixes);
   std::printf("  records, 2 engines on 2 threads: %zu fixes in %.3f s = %.0f fixes/s for the machine (%.2f x one engine)\n",
               sh.fixes, sh.seconds, sh.fixes / sh.seconds, fixed.seconds / sh.seconds);
   std::printf("  records, general solver:      %zu fixes in %.3f s = %.0f fixes/s (%.2f us/fix)\n",
@@ -354,7 +402,8 @@ int main(int argc, char** argv) {
     const std::pair<const char*, const Run*> rows[] = {
         {"fast path (frames -> fixes)", &fast},      {"fast path, fits per tag", &own},
         {"frames -> position records", &fr},         {"records -> DtdoaTag", &tr},
-        {"records -> DtdoaEngine", &fixed},          {"records, 2 engines on 2 threads", &sh},
+        {"records -> DtdoaEngine", &fixed},          {"records in batches -> DtdoaEngine", &bt},
+        {"records, 2 engines on 2 threads", &sh},
         {"records, general solver", &gen}};
     for (const auto& [name, r] : rows)
       std::fprintf(f, "\"%s\",%zu,%.6f,%.0f,%.4f\n", name, r->fixes, r->seconds, r->fixes / r->seconds,
@@ -365,8 +414,8 @@ int main(int argc, char** argv) {
     }
   }
   std::printf("  ratios: records fixed / general %.2fx; fast path / records %.2fx; fast path / records -> DtdoaTag %.2fx; "
-              "fast path / frames -> records %.2fx; shared fits / per-tag fits %.2fx\n",
+              "fast path / frames -> records %.2fx; shared fits / per-tag fits %.2fx; records in batches / streamed %.2fx\n",
               gen.seconds / fixed.seconds, fixed.seconds / fast.seconds, tr.seconds / fast.seconds,
-              fr.seconds / fast.seconds, own.seconds / fast.seconds);
+              fr.seconds / fast.seconds, own.seconds / fast.seconds, fixed.seconds / bt.seconds);
   return 0;
 }
