@@ -42,6 +42,10 @@ void ClockTracker::grow() {  // full (or empty): double, re-linearised
   --n_;
 }
 
+void ClockTracker::reserve(std::size_t pairs) {
+  while (ring_.size() < pairs) grow();
+}
+
 void ClockTracker::reset() {
   head_ = 0;
   ref_x_ = ref_y_ = sx_ = sy_ = sxx_ = sxy_ = 0;

@@ -25,6 +25,38 @@ namespace uwb::sync {
 namespace {
 
 constexpr std::int64_t kNoCycle = -1;
+/// Sites of up to this many anchors keep a tag's frame slots in its state itself (no pointer to
+/// follow per record); larger ones on the heap.
+constexpr int kInlineAnchors = 8;
+
+/// At most a capacity fixed when the tag is built, held inline up to N (else on the heap): a
+/// tag's per-cycle arrays stay within its own state for the sites most have.
+template <class T, std::size_t N>
+class InlineArray {
+ public:
+  InlineArray() = default;
+  InlineArray(const InlineArray&) = delete;  // data_ may point into itself
+  InlineArray& operator=(const InlineArray&) = delete;
+  void set_capacity(std::size_t cap) {
+    if (cap > N) heap_.resize(cap);
+    data_ = cap > N ? heap_.data() : inline_;
+  }
+  T* data() noexcept { return data_; }
+  const T* data() const noexcept { return data_; }
+  std::size_t size() const noexcept { return n_; }
+  bool empty() const noexcept { return n_ == 0; }
+  void clear() noexcept { n_ = 0; }
+  void resize(std::size_t n) noexcept { n_ = n; }  // within the capacity
+  void push_back(const T& x) noexcept { data_[n_++] = x; }
+  T& operator[](std::size_t i) noexcept { return data_[i]; }
+  const T& operator[](std::size_t i) const noexcept { return data_[i]; }
+
+ private:
+  T* data_ = inline_;
+  std::size_t n_ = 0;
+  T inline_[N];
+  std::vector<T> heap_;  // more than N
+};
 
 std::uint64_t resets(const ClockTracker& t) noexcept {
   return t.counters().jumps + t.counters().gaps;
@@ -180,87 +212,101 @@ TagScratch& scratch() {
 std::atomic<std::uint64_t> next_tag_serial{1};
 }  // namespace
 
-// Aligned to a cache line, with what every frame reads or writes (push) in the first three: a
-// server's tags are many, and each record of a broadcast goes to another tag's state.
-struct alignas(64) DtdoaTag::Impl {
+// Laid out by use, in cache lines: a server's tags are many, and each record of a broadcast goes
+// to another tag's state, so what a record touches is the head (DtdoaHead), the line after it
+// and its frame's slot; what a cycle's close touches follows; what is read rarely is last.
+struct DtdoaTag::Impl : detail::DtdoaHead {
   // What the tag holds of one frame of the open cycle: it is held when its `open` equals the
   // tag's `opened` (a count of the cycles opened), so a new cycle drops the last one's frames
   // without clearing them.
   struct Heard {
-    std::uint64_t open = 0;
+    std::uint32_t open = 0;
     std::int64_t tx = 0, rx = 0;
     double t = 0;
   };
+  using Slots = std::array<Heard, 2>;  // a node's two frames of a cycle: one cache line
 
-  // Per frame.
-  std::int64_t cycle = kNoCycle;
-  std::uint64_t opened = 1;  // cycles opened, from 1 (Heard::open; a default Heard is stale)
+  // Per frame, after the head.
   bool have(const Heard& h) const { return h.open == opened; }
-  int n_anchors = 0;         // site.anchors.size()
-  int master = -1;
-  std::vector<std::array<Heard, 2>> heard;
   // The master's first-frame TX stamp of the open cycle, as an anchor relayed it.
   std::int64_t relayed_origin = 0, relayed_origin_cycle = kNoCycle;
   DtdoaAnchorClocks* clocks = nullptr;  // *anchor_clocks
   const DtdoaOptions& o;                // *opts_owner
-  DtdoaCounters c;
-  ClockTracker tag_clock;  // (the master's frames)
+  mutable DtdoaCounters c;              // (c.frames is the head's frames: counters())
+  alignas(64) Slots heard_inline[kInlineAnchors];
+  /// Anchor k's slots.
+  [[gnu::always_inline]] Slots& slots(std::size_t k) {
+    if (n_anchors <= kInlineAnchors) [[likely]]
+      return heard_inline[k];
+    return heard_heap[k];
+  }
+  const Slots& slots(std::size_t k) const { return const_cast<Impl*>(this)->slots(k); }
+  alignas(64) ClockTracker tag_clock;  // (the master's frames)
 
-  std::string id;
-  std::uint64_t serial = next_tag_serial.fetch_add(1, std::memory_order_relaxed);
-  std::shared_ptr<const Site> site_owner;  // shared by the tags of one DtdoaEngine
-  const Site& site;
-  std::shared_ptr<const DtdoaOptions> opts_owner;  // the same
-  std::vector<double> tof_master_ticks;  // master-anchor flight, master ticks (2.34)
-  double z_min = 0, z_max = 0;            // the anchors' height range
-  std::shared_ptr<DtdoaAnchorClocks> anchor_clocks;  // own, or shared with the engine's tags
+  // Per cycle.
   // Last accepted fix, for the speed gate and the solver's start.
   bool have_fix = false;
+  int speed_rejects = 0;
   Vec3 last_p = Vec3::Zero();
+  double last_t = 0;
+  double last_cov_trace = 0;
+  double sigma2 = 0;  // sigma_m / sqrt 2
+  double z_min = 0, z_max = 0;  // the anchors' height range
+  std::ptrdiff_t diff_ref = -1;  // the reference in `arrivals` of the cycle closed last, or -1
+  mutable bool diffs_built = true;
+  std::uint64_t serial = next_tag_serial.fetch_add(1, std::memory_order_relaxed);
+  const Site& site;
+  InlineArray<double, kInlineAnchors> tof_master_ticks;  // master-anchor flight, master ticks (2.34)
+  struct Arrival {
+    double reduced;  // master ticks
+    double t;
+    int node;
+    int parts;
+  };
+  InlineArray<Arrival, kInlineAnchors> arrivals;
   // The fixed-size solver's linear model at last_p (FixedTdoa::solve(Linearization)), for the
   // next cycle's first step; taken from TagScratch::lin when a fix is accepted.
   solve::FixedTdoaLinearization<> lin;
-  double last_t = 0;
-  double last_cov_trace = 0;
-  int speed_rejects = 0;
+
+  // Rarely.
+  std::vector<Slots> heard_heap;  // more anchors than kInlineAnchors
+  std::shared_ptr<const Site> site_owner;  // shared by the tags of one DtdoaEngine
+  std::shared_ptr<const DtdoaOptions> opts_owner;  // the same
+  std::shared_ptr<DtdoaAnchorClocks> anchor_clocks;  // own, or shared with the engine's tags
   // Scratch, kept to avoid allocations per cycle.
   solve::TdoaProblem problem;
-  struct Arrival {
-    int node;
-    double reduced;  // master ticks
-    int parts;
-    double t;
-  };
-  std::vector<Arrival> arrivals;
   // The same as the caller sees them (differences(), emit_tdoa), built from `arrivals` on
   // first use: most cycles' are never read (records without tdoa, or the fast path's fixes).
   mutable std::vector<DtdoaDifference> diffs;
-  mutable bool diffs_built = true;
-  std::ptrdiff_t diff_ref = -1;  // the reference in `arrivals` of the cycle closed last, or -1
   // The tracking filter (options track): in 3-D, or over x, y with the height known.
-  std::optional<filter::FixTracker<3>> track3;
-  std::optional<filter::FixTracker<2>> track2;
+  std::unique_ptr<filter::FixTracker<3>> track3;
+  std::unique_ptr<filter::FixTracker<2>> track2;
   bool debug = std::getenv("UWB_DTDOA_DEBUG") != nullptr;
-  double sigma2 = 0;  // sigma_m / sqrt 2
+
+  const DtdoaCounters& counters() const noexcept {
+    c.frames = frames;
+    return c;
+  }
 
   Impl(std::string id_, std::shared_ptr<const Site> s, std::shared_ptr<const DtdoaOptions> opts,
        std::shared_ptr<DtdoaAnchorClocks> shared)
       : o(*opts),
         tag_clock(opts->tag_sync),
-        id(std::move(id_)),
+        site(*s),
         site_owner(std::move(s)),
-        site(*site_owner),
         opts_owner(std::move(opts)),
         anchor_clocks(std::move(shared)) {
+    id = std::move(id_);
     validate(o, site);
     if (!o.master.empty()) {
-      master = site.find(o.master);
+      master = static_cast<std::int16_t>(site.find(o.master));
     } else {
       for (std::size_t i = 0; i < site.anchors.size(); ++i)
-        if (site.anchors[i].role && *site.anchors[i].role == "master") master = static_cast<int>(i);
+        if (site.anchors[i].role && *site.anchors[i].role == "master") master = static_cast<std::int16_t>(i);
     }
     const std::size_t n = site.anchors.size();
     const Vec3 pm = site.anchors[static_cast<std::size_t>(master)].p_world;
+    tof_master_ticks.set_capacity(n);
     tof_master_ticks.resize(n);
     z_min = z_max = pm.z();
     for (const Anchor& a : site.anchors) {
@@ -272,14 +318,16 @@ struct alignas(64) DtdoaTag::Impl {
     if (!anchor_clocks) anchor_clocks = std::make_shared<DtdoaAnchorClocks>(n, o.anchor_sync);
     UWB_CHECK(anchor_clocks->size() == n, "DtdoaTag: shared anchor clocks of another site");
     clocks = anchor_clocks.get();
-    heard.assign(n, {});
-    n_anchors = static_cast<int>(n);
+    UWB_CHECK(n <= 32767, "DtdoaTag: more than 32767 site anchors");
+    n_anchors = static_cast<std::int16_t>(n);
+    if (n > kInlineAnchors) heard_heap.assign(n, {});
     sigma2 = o.sigma_m / std::sqrt(2.0);
-    diffs.reserve(n);
-    arrivals.reserve(n);
-    problem.anchors.reserve(n);
-    problem.pairs.reserve(n);
-    problem.anchor_sigma_m.reserve(n);
+    arrivals.set_capacity(n);
+    // The tag clock's window, sized now so that it sits beside this state rather than wherever
+    // the heap has room when it grows (measured at 10,000 tags: a quarter of the batched record
+    // rate, for rings grown away from their tags): 64 pairs
+    // hold the default 0.5 s window at up to 128 master frames a second; more grow it.
+    tag_clock.reserve(64);
   }
 
   void feed_relay(int k, const DtdoaFrame& f) {
@@ -288,7 +336,7 @@ struct alignas(64) DtdoaTag::Impl {
       relayed_origin = f.m_tx1;
       relayed_origin_cycle = cycle;
     }
-    c.clock_resets += clocks->feed(k, f);
+    if (const std::uint64_t r = clocks->feed(k, f)) c.clock_resets += r;
   }
 
   /// Takes one frame; a frame of a later cycle first closes the open one into `fix`.
@@ -298,7 +346,7 @@ struct alignas(64) DtdoaTag::Impl {
   /// push with the fix's storage named only when a cycle closes (fix_of()).
   template <class FixOf>
   [[gnu::always_inline]] DtdoaEvent push_impl(const DtdoaFrame& f, FixOf&& fix_of) {
-    ++c.frames;
+    ++frames;
     DtdoaEvent ev = DtdoaEvent::kNone;
     const int k = f.tx;
     if (k < 0 || k >= n_anchors) {
@@ -318,9 +366,12 @@ struct alignas(64) DtdoaTag::Impl {
     if (cycle != kNoCycle && cyc > cycle) ev = close(fix_of());
     if (cycle == kNoCycle || cyc > cycle) {
       cycle = cyc;
-      ++opened;  // every Heard of the last cycle is stale
+      if (++opened == 0) [[unlikely]] {  // wrapped: the slots' stamps could match again
+        for (std::size_t a = 0; a < static_cast<std::size_t>(n_anchors); ++a) slots(a) = Slots{};
+        opened = 1;
+      }
     }
-    Heard& h = heard[static_cast<std::size_t>(k)][static_cast<std::size_t>(part)];
+    Heard& h = slots(static_cast<std::size_t>(k))[static_cast<std::size_t>(part)];
     if (have(h)) {
       ++c.duplicates;
       return ev;
@@ -329,7 +380,7 @@ struct alignas(64) DtdoaTag::Impl {
     if (k == master) {
       const std::uint64_t before = resets(tag_clock);
       tag_clock.add(f.tx_ticks, f.rx_ticks);  // the tag's rate against the master, (2.42)
-      c.clock_resets += resets(tag_clock) - before;
+      if (const std::uint64_t r = resets(tag_clock) - before) c.clock_resets += r;
     } else {
       feed_relay(k, f);
     }
@@ -355,7 +406,8 @@ struct alignas(64) DtdoaTag::Impl {
   /// arithmetic, so the same values), with each pair's sigma.
   const std::vector<DtdoaDifference>& differences() const noexcept {
     if (!diffs_built) {
-      diffs.clear();  // reserved for every anchor: no allocation
+      diffs.clear();
+      diffs.reserve(static_cast<std::size_t>(n_anchors));  // once: every anchor
       if (diff_ref >= 0) {
         const Arrival& r = arrivals[static_cast<std::size_t>(diff_ref)];
         const double sr = sigma_of(r.parts);
@@ -382,7 +434,7 @@ struct alignas(64) DtdoaTag::Impl {
     diff_ref = -1;  // no differences until the arrivals below are in
     diffs_built = false;
     const auto n = static_cast<std::size_t>(n_anchors);
-    const auto& hm = heard[static_cast<std::size_t>(master)];
+    const auto& hm = slots(static_cast<std::size_t>(master));
     if (!have(hm[0]) && !have(hm[1])) ++c.no_master;  // counted; an anchor becomes the reference
     // A master-time origin for the cycle: the master's TX stamp as heard, else as relayed.
     std::int64_t origin = 0;
@@ -411,7 +463,7 @@ struct alignas(64) DtdoaTag::Impl {
     arrivals.clear();
     double t_fix = 0;
     for (std::size_t k = 0; k < n; ++k) {
-      const auto& hk = heard[k];
+      const auto& hk = slots(k);
       if (!have(hk[0]) && !have(hk[1])) continue;
       const bool is_master = static_cast<int>(k) == master;
       const ClockTracker& ck = (*anchor_clocks)[k];
@@ -435,7 +487,7 @@ struct alignas(64) DtdoaTag::Impl {
         sum += rx - tx;
         ++parts;
       }
-      arrivals.push_back({static_cast<int>(k), sum / parts, parts, have(hk[0]) ? hk[0].t : hk[1].t});
+      arrivals.push_back({sum / parts, have(hk[0]) ? hk[0].t : hk[1].t, static_cast<int>(k), parts});
     }
     cycle = kNoCycle;
     if (arrivals.empty()) return DtdoaEvent::kCycle;
@@ -530,8 +582,8 @@ struct alignas(64) DtdoaTag::Impl {
   /// The tracking filter's step for one accepted fix (filter::FixTracker); its counters are
   /// the tag's track_* counters.
   template <int D>
-  void track(std::optional<filter::FixTracker<D>>& tracker, DtdoaFix& fix) {
-    if (!tracker) tracker.emplace(o.track);
+  void track(std::unique_ptr<filter::FixTracker<D>>& tracker, DtdoaFix& fix) {
+    if (!tracker) tracker = std::make_unique<filter::FixTracker<D>>(o.track);
     const filter::FixTrackerCounters before = tracker->counters();
     const auto e = tracker->push(fix.t, fix.p_world.head<D>(), fix.cov.topLeftCorner<D, D>());
     const filter::FixTrackerCounters& after = tracker->counters();
@@ -665,15 +717,17 @@ void DtdoaTag::flush(std::vector<Record>& out) { impl_->close(out); }
 DtdoaEvent DtdoaTag::push(const DtdoaFrame& f, DtdoaFix& fix) { return impl_->push(f, fix); }
 DtdoaEvent DtdoaTag::flush(DtdoaFix& fix) { return impl_->close(fix); }
 std::span<const DtdoaDifference> DtdoaTag::differences() const noexcept { return impl_->differences(); }
-const DtdoaCounters& DtdoaTag::counters() const noexcept { return impl_->c; }
+const DtdoaCounters& DtdoaTag::counters() const noexcept { return impl_->counters(); }
 const std::string& DtdoaTag::id() const noexcept { return impl_->id; }
 
 DtdoaEngine::DtdoaEngine(const Site& site, DtdoaOptions opts)
     : site_(std::make_shared<const Site>(site)), opts_(std::make_shared<const DtdoaOptions>(std::move(opts))) {
   validate(*opts_, *site_);
   for (const Anchor& a : site_->anchors) {  // what anchors hear: not ours
-    auto& [id, r] = *route_.emplace(a.id, Route{}).first;
-    r.id = &id;
+    if (route_.contains(a.id)) continue;
+    auto& r = *anchor_routes_.emplace_back(std::make_unique<Route>());
+    r.id = a.id;  // n_anchors 0: not a tag
+    route_.emplace(a.id, &r);
   }
   anchor_clocks_ = std::make_shared<DtdoaAnchorClocks>(site_->anchors.size(), opts_->anchor_sync);
 }
@@ -681,8 +735,8 @@ DtdoaEngine::DtdoaEngine(const Site& site, DtdoaOptions opts)
 inline DtdoaEngine::Route& DtdoaEngine::route(const std::string& rx) {
   Route* const last = last_route_;
   if (last) {
-    if (last->next && IdEq::same(*last->next->id, rx)) return *(last_route_ = last->next);
-    if (IdEq::same(*last->id, rx)) return *last;
+    if (last->next && IdEq::same(last->next->id, rx)) return *(last_route_ = last->next);
+    if (IdEq::same(last->id, rx)) return *last;
   }
   return route_lookup(rx);
 }
@@ -691,24 +745,24 @@ DtdoaEngine::Route& DtdoaEngine::route_lookup(const std::string& rx) {
   auto it = route_.find(rx);  // a receiver out of the remembered order, or a new one
   if (it == route_.end()) {
     DtdoaTag& tag = tags_.emplace(rx, DtdoaTag(rx, site_, opts_, anchor_clocks_)).first->second;
-    it = route_.emplace(rx, Route{tag.impl_.get()}).first;
-    it->second.id = &it->first;
+    it = route_.emplace(rx, tag.impl_.get()).first;
   }
-  if (last_route_) last_route_->next = &it->second;
-  return *(last_route_ = &it->second);
+  if (last_route_) last_route_->next = it->second;
+  return *(last_route_ = it->second);
 }
 
 void DtdoaEngine::push(const Record& r, std::vector<Record>& out) {
   const auto* rx = std::get_if<RxRecord>(&r);
   if (!rx) return;
-  DtdoaTag::Impl* const tag = route(rx->rx).tag;  // a tag's pipeline, or null for an anchor
-  if (!tag) return;  // only what tags hear
+  Route& route = this->route(rx->rx);
+  if (route.n_anchors == 0) return;  // a site anchor's: only what tags hear
   // Every tag hears the same broadcast, so consecutive records mostly share their sender.
   if (!IdEq::same(rx->tx, last_tx_)) {
     last_tx_ = rx->tx;
     last_tx_index_ = site_->find(rx->tx);
   }
-  tag->push(*rx, last_tx_index_, out);
+  DtdoaTag::Impl& tag = static_cast<DtdoaTag::Impl&>(route);
+  tag.push(*rx, last_tx_index_, out);
 }
 
 void DtdoaEngine::flush(std::vector<Record>& out) {

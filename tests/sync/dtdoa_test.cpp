@@ -177,6 +177,53 @@ TEST(Dtdoa, NoiseFreeFixesWithinOneMillimetre) {
   EXPECT_EQ(sc.counters.rejected_fixes, 0u);
 }
 
+// A site of more anchors than a tag holds in its own state (eight) keeps their frames on the
+// heap instead: the same pipeline, the same accuracy. Ten anchors, noise-free; every frame a
+// tag hears is counted once.
+TEST(Dtdoa, ASiteOfMoreAnchorsThanHeldInlineGivesTheSameAccuracy) {
+  const sim::Scenario s = io::parse_scenario(R"(
+name: dtdoa-ten-anchors
+duration_s: 2
+seed: 11
+site: {bounds: {min: [0, 0, 0], max: [12, 9, 3]}}
+channel: {preset: ideal}
+clock_defaults: {skew_ppm: random, offset_s: random, jitter_s: 0}
+anchors:
+  - {id: M,  role: master, position: [0.300, 0.300, 2.600]}
+  - {id: A1, position: [4.135, 4.500, 0.500]}
+  - {id: A2, position: [7.753, 8.700, 2.600]}
+  - {id: A3, position: [9.500, 2.983, 1.000]}
+  - {id: A4, position: [0.300, 7.652, 1.200]}
+  - {id: A5, position: [3.926, 0.300, 0.800]}
+  - {id: A6, position: [11.70, 8.700, 0.600]}
+  - {id: A7, position: [11.70, 0.300, 2.400]}
+  - {id: A8, position: [6.000, 0.300, 2.800]}
+  - {id: A9, position: [0.300, 4.500, 2.800]}
+tags:
+  - {id: P1, position: [3.0, 3.0, 1.2]}
+  - {id: P2, position: [6.5, 5.0, 1.5]}
+  - {id: P3, position: [8.0, 2.0, 0.9]}
+protocol: {type: dtdoa, master: M, slot_s: 3e-3, pair_gap_s: 1.1e-3}
+outputs: {truth_rate_hz: 1}
+)", "dtdoa-ten-anchors.yaml");
+  const std::vector<Record> recs = simulate(s);
+  std::size_t at_tags = 0;
+  for (const Record& r : recs)
+    if (const auto* x = std::get_if<RxRecord>(&r); x && x->rx[0] == 'P') ++at_tags;
+  const Score sc = run(s, recs);
+  const double cycles = 3 * std::floor((2 - 1e-3) / (10 * 3e-3));
+  std::printf("ten anchors, noise-free: %zu fixes of %.0f cycles, bias %.2f mm, RMSE %.2f mm, worst %.2f mm; "
+              "%llu frames of %zu records at tags\n", sc.fixes, cycles, sc.worst_bias * 1e3, sc.rmse * 1e3,
+              sc.worst * 1e3, static_cast<unsigned long long>(sc.counters.frames), at_tags);
+  EXPECT_EQ(sc.counters.frames, at_tags);
+  EXPECT_GE(static_cast<double>(sc.fixes), cycles - 3 * 4);
+  EXPECT_LT(sc.worst_bias, 1e-3);
+  EXPECT_LT(sc.rmse, 5e-3);
+  EXPECT_LT(sc.worst, 15e-3);
+  EXPECT_EQ(sc.counters.rejected_fixes, 0u);
+  EXPECT_GT(sc.counters.differences, 8 * sc.fixes);  // nine differences a fix, most cycles
+}
+
 // What the noise-free error above is: the stamps' quantisation, which the pipeline cannot
 // remove and the uncertainty model predicts. A floored 15.65 ps stamp has sigma tick / sqrt 12
 // (4.5 ps, 1.35 mm of light); propagated through the clock fits and the difference of

@@ -173,6 +173,23 @@ class DtdoaAnchorClocks {
   std::vector<std::int64_t> last_seq_;
 };
 
+namespace detail {
+/// What every record a receiver hears reads and writes, in one cache line: first in a tag's
+/// state (DtdoaTag::Impl derives from it), and all of a site anchor's route in a DtdoaEngine.
+/// A server's tags are many and each record of a broadcast goes to another one, so the
+/// engine's routing and a frame's bookkeeping touch this line and the frame's own slot only.
+struct alignas(64) DtdoaHead {
+  std::string id;                 ///< the receiver
+  DtdoaHead* next = nullptr;      ///< (DtdoaEngine) whose record followed this one's last time
+  std::int64_t cycle = -1;        ///< the open cycle (-1: none)
+  std::uint64_t frames = 0;       ///< DtdoaCounters::frames
+  std::uint32_t opened = 1;       ///< cycles opened, from 1 (a frame slot of an older one is stale)
+  std::int16_t n_anchors = 0;     ///< the site's anchors; 0: a site anchor's route
+  std::int16_t master = -1;       ///< the master's site index
+};
+static_assert(sizeof(DtdoaHead) == 64, "DtdoaHead: one cache line");
+}  // namespace detail
+
 /// The pipeline of one tag. Feed it the rx records it received (r.rx == its id), in time order.
 class DtdoaTag {
  public:
@@ -237,12 +254,11 @@ class DtdoaEngine {
   // time: a stream repeats its order (every tag hears one broadcast after another, or each
   // tag's records come in a burst), so the next receiver is nearly always the one
   // remembered, or the same, and a comparison of a few bytes replaces the hash lookup.
-  struct Route {
-    DtdoaTag::Impl* tag = nullptr;    // (the map's DtdoaTag holds it; one pointer less per record)
-    const std::string* id = nullptr;  // the map's key
-    Route* next = nullptr;            // who came after this receiver last time
-  };
-  std::unordered_map<std::string, Route, IdHash, IdEq> route_;
+  // A route is a receiver's DtdoaHead: a tag's (the first line of its state) or a site
+  // anchor's (anchor_routes_); DtdoaHead::next is the remembered order.
+  using Route = detail::DtdoaHead;
+  std::unordered_map<std::string, Route*, IdHash, IdEq> route_;
+  std::vector<std::unique_ptr<Route>> anchor_routes_;
   Route* last_route_ = nullptr;  // the receiver of the last rx record
   Route& route(const std::string& rx);         // the remembered order, else ...
   Route& route_lookup(const std::string& rx);  // ... the map (adding a new tag)
