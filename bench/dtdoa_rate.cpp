@@ -23,6 +23,10 @@
 #include <string>
 #include <thread>
 
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
+
 #include "uwb/sim/simulator.hpp"
 #include "uwb/sync/dtdoa.hpp"
 
@@ -95,21 +99,35 @@ struct Run {
   std::size_t fixes = 0;
   double iterations = 0;  // solver iterations, summed (fast path)
   std::uint64_t rejected = 0;  // fixes the gates rejected (fast path)
+  double heap_per_tag = -1;  // bytes of heap an engine's tag holds after the run (glibc only; else -1)
   std::vector<sync::DtdoaFix> fixes_out;  // the fast path's fixes, in order
   std::vector<int> fix_tags;              // ... and the tag of each
 };
 
+// Bytes of heap in use (glibc's mallinfo2), or -1 where there is no glibc.
+double heap_in_use() {
+#if defined(__GLIBC__)
+  const struct mallinfo2 m = mallinfo2();
+  return static_cast<double>(m.uordblks + m.hblkhd);  // small blocks and mmap-ed ones
+#else
+  return -1;
+#endif
+}
+
 Run time_pipeline(const Site& site, const std::vector<Record>& recs, sync::DtdoaOptions o) {
   o.emit_tdoa = false;
-  sync::DtdoaEngine engine(site, o);
   std::vector<Record> out;
-  out.reserve(recs.size() / 8);
+  out.reserve(recs.size() / 8);  // before the heap is read: only the engine's own is counted
+  const double heap0 = heap_in_use();
+  sync::DtdoaEngine engine(site, o);
   const auto t0 = std::chrono::steady_clock::now();
   for (const Record& r : recs) engine.push(r, out);
   engine.flush(out);
   Run run;
   run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   run.fixes = out.size();
+  if (heap0 >= 0 && out.size() <= recs.size() / 8 && engine.tag_count() > 0)
+    run.heap_per_tag = (heap_in_use() - heap0) / static_cast<double>(engine.tag_count());
   return run;
 }
 
@@ -366,6 +384,9 @@ int main(int argc, char** argv) {
               tr.fixes, tr.seconds, tr.fixes / tr.seconds, 1e6 * tr.seconds / tr.fixes);
   std::printf("  records, fixed-size solver:   %zu fixes in %.3f s = %.0f fixes/s (%.2f us/fix)\n",
               fixed.fixes, fixed.seconds, fixed.fixes / fixed.seconds, 1e6 * fixed.seconds / fixed.fixes);
+  if (fixed.heap_per_tag >= 0)
+    std::printf("  engine's heap per tag:        %.2f kB after the run (glibc mallinfo2; the engine's whole heap over its tags)\n",
+                fixed.heap_per_tag / 1024);
   std::printf("  records, batches of %-9d %zu fixes in %.3f s = %.0f fixes/s (%.2f us/fix)\n", a.batch, bt.fixes,
               bt.seconds, bt.fixes / bt.seconds, 1e6 * bt.seconds / bt.fixes);
   std::printf("  records, 2 engines on 2 threads: %zu fixes in %.3f s = %.0f fixes/s for the machine (%.2f x one engine)\n",
