@@ -22,9 +22,10 @@
 namespace uwb::sync {
 namespace {
 
-// The thesis lab (scenarios/lab-2.5.yaml's layout) with static tags at three test points.
+// The thesis lab (scenarios/lab-2.5.yaml's layout) with static tags at three test points, and
+// any more anchors given (lines of the anchors list).
 sim::Scenario lab(const std::string& channel, double jitter_s, double duration_s,
-                  std::uint64_t seed, double packet_loss = 0) {
+                  std::uint64_t seed, double packet_loss = 0, const std::string& more_anchors = "") {
   return io::parse_scenario(R"(
 name: dtdoa-test
 duration_s: )" + std::to_string(duration_s) + R"(
@@ -39,7 +40,7 @@ anchors:
   - {id: A3, position: [9.500, 2.983, 1.000]}
   - {id: A4, position: [0.300, 7.652, 1.200]}
   - {id: A5, position: [3.926, 0.300, 0.800]}
-tags:
+)" + more_anchors + R"(tags:
   - {id: P1, position: [3.0, 3.0, 1.2]}
   - {id: P2, position: [6.5, 5.0, 1.5]}
   - {id: P3, position: [8.0, 2.0, 0.9]}
@@ -181,31 +182,11 @@ TEST(Dtdoa, NoiseFreeFixesWithinOneMillimetre) {
 // heap instead: the same pipeline, the same accuracy. Ten anchors, noise-free; every frame a
 // tag hears is counted once.
 TEST(Dtdoa, ASiteOfMoreAnchorsThanHeldInlineGivesTheSameAccuracy) {
-  const sim::Scenario s = io::parse_scenario(R"(
-name: dtdoa-ten-anchors
-duration_s: 2
-seed: 11
-site: {bounds: {min: [0, 0, 0], max: [12, 9, 3]}}
-channel: {preset: ideal}
-clock_defaults: {skew_ppm: random, offset_s: random, jitter_s: 0}
-anchors:
-  - {id: M,  role: master, position: [0.300, 0.300, 2.600]}
-  - {id: A1, position: [4.135, 4.500, 0.500]}
-  - {id: A2, position: [7.753, 8.700, 2.600]}
-  - {id: A3, position: [9.500, 2.983, 1.000]}
-  - {id: A4, position: [0.300, 7.652, 1.200]}
-  - {id: A5, position: [3.926, 0.300, 0.800]}
-  - {id: A6, position: [11.70, 8.700, 0.600]}
+  const sim::Scenario s = lab("ideal", 0, 2, 11, 0, R"(  - {id: A6, position: [11.70, 8.700, 0.600]}
   - {id: A7, position: [11.70, 0.300, 2.400]}
   - {id: A8, position: [6.000, 0.300, 2.800]}
   - {id: A9, position: [0.300, 4.500, 2.800]}
-tags:
-  - {id: P1, position: [3.0, 3.0, 1.2]}
-  - {id: P2, position: [6.5, 5.0, 1.5]}
-  - {id: P3, position: [8.0, 2.0, 0.9]}
-protocol: {type: dtdoa, master: M, slot_s: 3e-3, pair_gap_s: 1.1e-3}
-outputs: {truth_rate_hz: 1}
-)", "dtdoa-ten-anchors.yaml");
+)");
   const std::vector<Record> recs = simulate(s);
   std::size_t at_tags = 0;
   for (const Record& r : recs)
