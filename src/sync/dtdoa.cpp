@@ -22,15 +22,11 @@
 
 namespace uwb::sync {
 
-namespace {
-
-constexpr std::int64_t kNoCycle = -1;
-/// Sites of up to this many anchors keep a tag's frame slots in its state itself (no pointer to
-/// follow per record); larger ones on the heap.
-constexpr int kInlineAnchors = 8;
+namespace detail {
 
 /// At most a capacity fixed when the tag is built, held inline up to N (else on the heap): a
 /// tag's per-cycle arrays stay within its own state for the sites most have.
+// (Named, not anonymous: DtdoaTag::Impl, which has linkage, holds two.)
 template <class T, std::size_t N>
 class InlineArray {
  public:
@@ -57,6 +53,15 @@ class InlineArray {
   T inline_[N];
   std::vector<T> heap_;  // more than N
 };
+
+}  // namespace detail
+
+namespace {
+
+constexpr std::int64_t kNoCycle = -1;
+/// Sites of up to this many anchors keep a tag's frame slots in its state itself (no pointer to
+/// follow per record); larger ones on the heap.
+constexpr int kInlineAnchors = 8;
 
 std::uint64_t resets(const ClockTracker& t) noexcept {
   return t.counters().jumps + t.counters().gaps;
@@ -256,14 +261,14 @@ struct DtdoaTag::Impl : detail::DtdoaHead {
   mutable bool diffs_built = true;
   std::uint64_t serial = next_tag_serial.fetch_add(1, std::memory_order_relaxed);
   const Site& site;
-  InlineArray<double, kInlineAnchors> tof_master_ticks;  // master-anchor flight, master ticks (2.34)
+  detail::InlineArray<double, kInlineAnchors> tof_master_ticks;  // master-anchor flight, master ticks (2.34)
   struct Arrival {
     double reduced;  // master ticks
     double t;
     int node;
     int parts;
   };
-  InlineArray<Arrival, kInlineAnchors> arrivals;
+  detail::InlineArray<Arrival, kInlineAnchors> arrivals;
   // The fixed-size solver's linear model at last_p (FixedTdoa::solve(Linearization)), for the
   // next cycle's first step; taken from TagScratch::lin when a fix is accepted.
   solve::FixedTdoaLinearization<> lin;
