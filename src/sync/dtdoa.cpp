@@ -59,8 +59,8 @@ class InlineArray {
 namespace {
 
 constexpr std::int64_t kNoCycle = -1;
-/// Sites of up to this many anchors keep a tag's frame slots in its state itself (no pointer to
-/// follow per record); larger ones on the heap.
+/// Sites of up to this many anchors keep a tag's frame slots, arrivals and flight times in its
+/// state itself (no pointer to follow per record); larger ones on the heap.
 constexpr int kInlineAnchors = 8;
 
 std::uint64_t resets(const ClockTracker& t) noexcept {
@@ -239,7 +239,8 @@ struct DtdoaTag::Impl : detail::DtdoaHead {
   const DtdoaOptions& o;                // *opts_owner
   mutable DtdoaCounters c;              // (c.frames is the head's frames: counters())
   alignas(64) Slots heard_inline[kInlineAnchors];
-  /// Anchor k's slots.
+  /// Anchor k's slots. A branch on the head's anchor count rather than an InlineArray's data
+  /// pointer: that pointer would sit outside the head, one more line for every record.
   [[gnu::always_inline]] Slots& slots(std::size_t k) {
     if (n_anchors <= kInlineAnchors) [[likely]]
       return heard_inline[k];
