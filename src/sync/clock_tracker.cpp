@@ -23,27 +23,56 @@ ClockTracker::ClockTracker(ClockTrackerOptions opts)
 
 // push_back, pop_front and refit run on every pair a tracker takes (twice a DTDoA cycle for
 // each tag's own clock): inline, with the ring's growth out of line.
-void ClockTracker::grow() {  // full (or empty): double, re-linearised
-  std::vector<Pair> grown(ring_.empty() ? 16 : 2 * ring_.size());
+void ClockTracker::grow() {  // full: double, re-linearised, on the heap
+  const std::size_t cap = 2 * ring_.cap;
+  auto grown = std::make_unique<Pair[]>(cap);
   for (std::size_t i = 0; i < static_cast<std::size_t>(n_); ++i)
-    grown[i] = ring_[(head_ + i) & (ring_.size() - 1)];
-  ring_.swap(grown);
+    grown[i] = ring_.data[(head_ + i) & (ring_.cap - 1)];
+  ring_.heap = std::move(grown);
+  ring_.data = ring_.heap.get();
+  ring_.cap = cap;
   head_ = 0;
 }
 
+ClockTracker::Ring& ClockTracker::Ring::operator=(const Ring& o) {
+  if (this == &o) return *this;
+  cap = o.cap;
+  if (o.heap) {
+    heap = std::make_unique<Pair[]>(cap);
+    std::copy_n(o.data, cap, heap.get());
+    data = heap.get();
+  } else {
+    heap.reset();
+    std::copy_n(o.inline_pairs, kInlinePairs, inline_pairs);
+    data = inline_pairs;
+  }
+  return *this;
+}
+
+ClockTracker::Ring& ClockTracker::Ring::operator=(Ring&& o) noexcept {
+  if (this == &o) return *this;
+  if (!o.heap) return *this = static_cast<const Ring&>(o);
+  heap = std::move(o.heap);
+  data = heap.get();
+  cap = o.cap;
+  o.data = o.inline_pairs;
+  o.cap = kInlinePairs;
+  return *this;
+}
+
 [[gnu::always_inline]] inline void ClockTracker::push_back(const Pair& p) {
-  if (static_cast<std::size_t>(n_) == ring_.size()) [[unlikely]] grow();
-  ring_[(head_ + static_cast<std::size_t>(n_)) & (ring_.size() - 1)] = p;
+  if (static_cast<std::size_t>(n_) == ring_.cap) [[unlikely]] grow();
+  ring_.data[(head_ + static_cast<std::size_t>(n_)) & (ring_.cap - 1)] = p;
   ++n_;
 }
 
 [[gnu::always_inline]] inline void ClockTracker::pop_front() noexcept {
-  head_ = (head_ + 1) & (ring_.size() - 1);
+  head_ = (head_ + 1) & (ring_.cap - 1);
   --n_;
 }
 
 void ClockTracker::reserve(std::size_t pairs) {
-  while (ring_.size() < pairs) grow();
+  while (ring_.cap < pairs) grow();
 }
 
 void ClockTracker::reset() {
@@ -140,7 +169,7 @@ void ClockTracker::rebuild_sums() {
   ref_y_ = n_ == 0 ? 0 : front().y;
   sx_ = sy_ = sxx_ = sxy_ = 0;
   for (std::size_t i = 0; i < static_cast<std::size_t>(n_); ++i) {
-    const Pair& p = ring_[(head_ + i) & (ring_.size() - 1)];
+    const Pair& p = ring_.data[(head_ + i) & (ring_.cap - 1)];
     const double dx = p.x - ref_x_, dy = p.y - ref_y_;
     sx_ += dx;
     sy_ += dy;

@@ -247,7 +247,7 @@ struct DtdoaTag::Impl : detail::DtdoaHead {
     return heard_heap[k];
   }
   const Slots& slots(std::size_t k) const { return const_cast<Impl*>(this)->slots(k); }
-  alignas(64) ClockTracker tag_clock;  // (the master's frames)
+  alignas(64) ClockTracker tag_clock;  // (the master's frames; its window of up to 64 pairs inline)
 
   // Per cycle.
   // Last accepted fix, for the speed gate and the solver's start.
@@ -329,11 +329,6 @@ struct DtdoaTag::Impl : detail::DtdoaHead {
     if (n > kInlineAnchors) heard_heap.assign(n, {});
     sigma2 = o.sigma_m / std::sqrt(2.0);
     arrivals.set_capacity(n);
-    // The tag clock's window, sized now so that it sits beside this state rather than wherever
-    // the heap has room when it grows (measured at 10,000 tags: a quarter of the batched record
-    // rate, for rings grown away from their tags): 64 pairs
-    // hold the default 0.5 s window at up to 128 master frames a second; more grow it.
-    tag_clock.reserve(64);
   }
 
   void feed_relay(int k, const DtdoaFrame& f) {

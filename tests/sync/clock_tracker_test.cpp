@@ -7,6 +7,8 @@
 
 #include <cmath>
 #include <random>
+#include <utility>
+#include <vector>
 
 #include "uwb/core/constants.hpp"
 
@@ -75,6 +77,65 @@ TEST(ClockTracker, WindowAveragesJitter) {
   const double sd_two = std::sqrt(e2_two / n), sd_wide = std::sqrt(e2_wide / n);
   EXPECT_NEAR(sd_two, 2 * 0.45e-9 / 0.018, 0.2 * 2 * 0.45e-9 / 0.018);
   EXPECT_LT(sd_wide, sd_two / 5);
+}
+
+// The window is held in the tracker up to 64 pairs and on the heap beyond: a 4 s window of
+// pairs 18 ms apart (223 pairs) fits the same rate as the least squares over those pairs, and
+// copies and moves taken inline and on the heap go on exactly as the original does.
+TEST(ClockTracker, AWindowBeyondTheInlineRingGrowsAndCopiesAndMovesGoOnTheSame) {
+  const std::uint64_t seed = 5;
+  SCOPED_TRACE("seed " + std::to_string(seed));
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> jitter(0, 0.45e-9 / kDwTick_s);
+  Clocks c;
+  const ClockTrackerOptions opts{.window_s = 4.0};
+  ClockTracker tr(opts);
+  std::vector<std::pair<std::int64_t, std::int64_t>> pairs;
+  ClockTracker inline_copy(opts), heap_copy(opts), inline_moved(opts), heap_moved(opts);
+  for (int k = 0; k < 400; ++k) {
+    const double t = 0.018 * k;
+    const auto r = static_cast<std::int64_t>(std::llround(t / kDwTick_s + jitter(rng)));
+    const std::int64_t l = c.local(t) + std::llround(jitter(rng));
+    pairs.emplace_back(r, l);
+    ASSERT_TRUE(tr.add(r, l));
+    if (k == 30) {  // 31 pairs: inline
+      inline_copy = tr;
+      ClockTracker tmp(tr);
+      inline_moved = std::move(tmp);
+    }
+    if (k == 150) {  // 151 pairs: on the heap
+      heap_copy = tr;
+      ClockTracker tmp(tr);
+      heap_moved = std::move(tmp);
+    }
+    for (ClockTracker* other : {&inline_copy, &inline_moved}) {
+      if (k <= 30) continue;
+      ASSERT_TRUE(other->add(r, l));
+      ASSERT_EQ(other->rate(), tr.rate()) << "k " << k;
+      ASSERT_EQ(other->span_s(), tr.span_s()) << "k " << k;
+    }
+    for (ClockTracker* other : {&heap_copy, &heap_moved}) {
+      if (k <= 150) continue;
+      ASSERT_TRUE(other->add(r, l));
+      ASSERT_EQ(other->rate(), tr.rate()) << "k " << k;
+      ASSERT_EQ(other->span_s(), tr.span_s()) << "k " << k;
+    }
+  }
+  // The least squares over the window's pairs (remote time within 4 s of the newest).
+  double sx = 0, sy = 0, sxx = 0, sxy = 0;
+  int n = 0;
+  const double x_last = static_cast<double>(pairs.back().first - pairs.front().first);
+  for (const auto& [r, l] : pairs) {
+    const double x = static_cast<double>(r - pairs.front().first);
+    if (x_last - x > opts.window_s / kDwTick_s) continue;
+    const double y = static_cast<double>(l - pairs.front().second);
+    sx += x, sy += y, sxx += x * x, sxy += x * y;
+    ++n;
+  }
+  EXPECT_GT(n, 200);
+  const double rate = (n * sxy - sx * sy) / (n * sxx - sx * sx);
+  EXPECT_NEAR(tr.rate(), rate, 1e-12);
+  EXPECT_NEAR(tr.span_s(), 0.018 * (n - 1), 1e-6);
 }
 
 TEST(ClockTracker, DuplicatesStaleJumpsAndGapsAreCountedAndRecovered) {

@@ -16,7 +16,7 @@
 
 #include <cstddef>
 #include <cstdint>
-#include <vector>
+#include <memory>
 
 #include "uwb/core/ticks.hpp"
 
@@ -82,11 +82,25 @@ class ClockTracker {
   struct Pair {
     double x, y;  // remote, local (unwrapped, from the origin)
   };
-  // The window as a ring buffer (grown by doubling, never shrunk): front at head_, size n_.
-  std::vector<Pair> ring_;
+  // The window as a ring buffer of a power-of-two capacity (grown by doubling, never shrunk):
+  // front at head_, size n_. Up to kInlinePairs it is held in the tracker itself, so a tag's
+  // clock is one block with the rest of the tag's state (a server's tags are many: a window on
+  // the heap is one more allocation per tag, wherever the heap had room).
+  static constexpr std::size_t kInlinePairs = 64;
+  struct Ring {
+    Ring() = default;
+    Ring(const Ring& o) { *this = o; }
+    Ring(Ring&& o) noexcept { *this = std::move(o); }
+    Ring& operator=(const Ring& o);
+    Ring& operator=(Ring&& o) noexcept;  // takes a heap ring over; the source is left empty
+    Pair* data = inline_pairs;
+    std::size_t cap = kInlinePairs;
+    std::unique_ptr<Pair[]> heap;  // beyond kInlinePairs
+    Pair inline_pairs[kInlinePairs];
+  };
   std::size_t head_ = 0;
-  const Pair& front() const noexcept { return ring_[head_]; }
-  const Pair& back() const noexcept { return ring_[(head_ + static_cast<std::size_t>(n_) - 1) & (ring_.size() - 1)]; }
+  const Pair& front() const noexcept { return ring_.data[head_]; }
+  const Pair& back() const noexcept { return ring_.data[(head_ + static_cast<std::size_t>(n_) - 1) & (ring_.cap - 1)]; }
   void push_back(const Pair& p);
   void grow();
   void pop_front() noexcept;
@@ -103,6 +117,7 @@ class ClockTracker {
   double rate_ = 1, intercept_ = 0;  // y = intercept + rate x
   double inv_rate_ = 1;              // 1 / rate_
   ClockTrackerCounters c_;
+  Ring ring_;  // last: 1 kB, of which a pair reads the two ends
 };
 
 }  // namespace uwb::sync
