@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <new>
 #include <stdexcept>
 
 #include "uwb/core/check.hpp"
@@ -706,9 +707,18 @@ DtdoaTag::DtdoaTag(std::string id, std::shared_ptr<const Site> site, const Dtdoa
     : DtdoaTag(std::move(id), std::move(site), std::make_shared<const DtdoaOptions>(opts), std::move(anchor_clocks)) {}
 DtdoaTag::DtdoaTag(std::string id, std::shared_ptr<const Site> site, std::shared_ptr<const DtdoaOptions> opts,
                    std::shared_ptr<DtdoaAnchorClocks> anchor_clocks)
-    : impl_(std::make_unique<Impl>(std::move(id), std::move(site),
-                                   opts ? std::move(opts) : std::make_shared<const DtdoaOptions>(),
-                                   std::move(anchor_clocks))) {}
+    : impl_(new Impl(std::move(id), std::move(site), opts ? std::move(opts) : std::make_shared<const DtdoaOptions>(),
+                     std::move(anchor_clocks)),
+            ImplDelete{true}) {}
+DtdoaTag::DtdoaTag(std::string id, std::shared_ptr<const Site> site, std::shared_ptr<const DtdoaOptions> opts,
+                   std::shared_ptr<DtdoaAnchorClocks> anchor_clocks, detail::TagArena& arena)
+    // (a constructor that throws leaves its slot unused)
+    : impl_(new (arena.take(sizeof(Impl))) Impl(std::move(id), std::move(site), std::move(opts), std::move(anchor_clocks)),
+            ImplDelete{false}) {}
+void DtdoaTag::ImplDelete::operator()(Impl* p) const noexcept {
+  if (owned) delete p;
+  else p->~Impl();
+}
 DtdoaTag::~DtdoaTag() = default;
 DtdoaTag::DtdoaTag(DtdoaTag&&) noexcept = default;
 DtdoaTag& DtdoaTag::operator=(DtdoaTag&&) noexcept = default;
@@ -720,6 +730,32 @@ DtdoaEvent DtdoaTag::flush(DtdoaFix& fix) { return impl_->close(fix); }
 std::span<const DtdoaDifference> DtdoaTag::differences() const noexcept { return impl_->differences(); }
 const DtdoaCounters& DtdoaTag::counters() const noexcept { return impl_->counters(); }
 const std::string& DtdoaTag::id() const noexcept { return impl_->id; }
+
+namespace detail {
+
+void TagArena::Free::operator()(std::byte* p) const noexcept { ::operator delete(p, std::align_val_t{64}); }
+
+void* TagArena::take(std::size_t bytes) {
+  constexpr std::size_t kFirst = std::size_t{64} << 10, kMax = std::size_t{16} << 20;
+  const std::size_t stride = (bytes + 63) / 64 * 64;
+  if (chunks_.empty() || used_ + stride > chunks_.back().size) {
+    const std::size_t size = std::max(stride, chunks_.empty() ? kFirst : std::min(2 * chunks_.back().size, kMax));
+    Chunk c{std::unique_ptr<std::byte, Free>(static_cast<std::byte*>(::operator new(size, std::align_val_t{64}))), size};
+    chunks_.push_back(std::move(c));
+    used_ = 0;
+  }
+  void* p = chunks_.back().data.get() + used_;
+  used_ += stride;
+  return p;
+}
+
+std::size_t TagArena::chunk_bytes() const noexcept {
+  std::size_t n = 0;
+  for (const Chunk& c : chunks_) n += c.size;
+  return n;
+}
+
+}  // namespace detail
 
 DtdoaEngine::DtdoaEngine(const Site& site, DtdoaOptions opts)
     : site_(std::make_shared<const Site>(site)), opts_(std::make_shared<const DtdoaOptions>(std::move(opts))) {
@@ -745,7 +781,7 @@ inline DtdoaEngine::Route& DtdoaEngine::route(const std::string& rx) {
 DtdoaEngine::Route& DtdoaEngine::route_lookup(const std::string& rx) {
   auto it = route_.find(rx);  // a receiver out of the remembered order, or a new one
   if (it == route_.end()) {
-    DtdoaTag& tag = tags_.emplace(rx, DtdoaTag(rx, site_, opts_, anchor_clocks_)).first->second;
+    DtdoaTag& tag = tags_.emplace(rx, DtdoaTag(rx, site_, opts_, anchor_clocks_, arena_)).first->second;
     it = route_.emplace(rx, tag.impl_.get()).first;
   }
   if (last_route_) last_route_->next = it->second;

@@ -10,10 +10,12 @@
 #include <cmath>
 #include <algorithm>
 #include <array>
+#include <cstdint>
 #include <cstdio>
 #include <limits>
 #include <map>
 #include <random>
+#include <tuple>
 
 #include "uwb/io/scenario.hpp"
 #include "uwb/sim/simulator.hpp"
@@ -554,6 +556,71 @@ TEST(Dtdoa, EngineRoutesEveryArrivalOrderAlike) {
   EXPECT_LT(a.at("P3").size(), a.at("P1").size());
   EXPECT_EQ(a, b);
   EXPECT_EQ(a, c);
+}
+
+// A DtdoaEngine keeps its tags' state in its own arena (detail::TagArena), taken in chunks that
+// grow from 64 kB: 300 tags of about 3.8 kB span five chunks. Each engine tag must give exactly the fixes a tag
+// of its own gives from the same records, at the chunks' first and last tags as at the others;
+// and the arena hands out 64-byte aligned slots a fixed stride apart, never overlapping.
+TEST(Dtdoa, AnEnginesTagsInItsArenaGiveTheFixesOfTagsOfTheirOwn) {
+  const std::uint64_t seed = 29;
+  std::printf("[ seed     ] %llu\n", static_cast<unsigned long long>(seed));
+  const sim::Scenario s = lab("hanyang", 0.45e-9, 1.0, seed);
+  const Site site = site_of(s);
+  const std::vector<Record> recs = simulate(s);
+  constexpr int kCopies = 100;  // of each of the three tags
+  std::vector<Record> many;
+  for (const Record& r : recs) {
+    const auto* rx = std::get_if<RxRecord>(&r);
+    if (!rx || rx->rx.empty() || rx->rx[0] != 'P') {
+      many.push_back(r);
+      continue;
+    }
+    for (int k = 0; k < kCopies; ++k) {
+      RxRecord c = *rx;
+      c.rx += "_" + std::to_string(k);
+      many.emplace_back(std::move(c));
+    }
+  }
+  DtdoaEngine engine(site, {});
+  std::vector<Record> out;
+  for (const Record& r : many) engine.push(r, out);
+  engine.flush(out);
+  ASSERT_EQ(engine.tag_count(), 3u * kCopies);
+  // A fix as compared: every field but the id.
+  using Fix = std::tuple<double, double, double, double, std::vector<double>, std::string, int, std::optional<double>>;
+  const auto fix_of = [](const PositionRecord& p) {
+    return Fix{p.t, p.x, p.y, p.z, std::vector<double>(p.cov.data(), p.cov.data() + p.cov.size()), p.status, p.n_used, p.pdop};
+  };
+  std::map<std::string, std::vector<Fix>> own;  // by original tag
+  for (const char* id : {"P1", "P2", "P3"}) {
+    DtdoaTag tag(id, site, {});
+    std::vector<Record> o;
+    for (const Record& r : recs)
+      if (const auto* rx = std::get_if<RxRecord>(&r); rx && rx->rx == id) tag.push(*rx, o);
+    tag.flush(o);
+    for (const Record& r : o)
+      if (const auto* p = std::get_if<PositionRecord>(&r)) own[id].push_back(fix_of(*p));
+    ASSERT_GT(own[id].size(), 40u) << id;
+  }
+  std::map<std::string, std::vector<Fix>> got;  // by engine tag
+  for (const Record& r : out)
+    if (const auto* p = std::get_if<PositionRecord>(&r)) got[p->id].push_back(fix_of(*p));
+  ASSERT_EQ(got.size(), 3u * kCopies);
+  for (const auto& [id, v] : got) ASSERT_EQ(v, own.at(id.substr(0, 2))) << id;
+
+  detail::TagArena arena;
+  std::vector<std::uintptr_t> at;
+  for (int i = 0; i < 300; ++i) at.push_back(reinterpret_cast<std::uintptr_t>(arena.take(3000)));
+  int jumps = 0;  // to a new chunk
+  for (std::size_t i = 0; i < at.size(); ++i) {
+    ASSERT_EQ(at[i] % 64, 0u) << i;
+    if (i > 0 && at[i] - at[i - 1] != 3008) ++jumps;
+    for (std::size_t j = 0; j < i; ++j) ASSERT_TRUE(at[i] >= at[j] + 3008 || at[j] >= at[i] + 3008) << i << " " << j;
+  }
+  // 64 kB holds 21 slots, 128 kB 43, 256 kB 87, 512 kB 174: the 300th is in the fourth chunk.
+  EXPECT_EQ(jumps, 3);
+  EXPECT_EQ(arena.chunk_bytes(), (std::size_t{64} + 128 + 256 + 512) << 10);
 }
 
 // A warm start from the last fix can land in the wrong basin (in 3-D under this array, the

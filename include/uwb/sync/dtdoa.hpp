@@ -22,6 +22,7 @@
 /// wraps are detected, counted (DtdoaCounters) and recovered from.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <map>
 #include <memory>
@@ -188,6 +189,31 @@ struct alignas(64) DtdoaHead {
   std::int16_t master = -1;       ///< the master's site index
 };
 static_assert(sizeof(DtdoaHead) == 64, "DtdoaHead: one cache line");
+
+/// Storage for a DtdoaEngine's tags: each tag's state is taken from chunks in the order the
+/// tags are created, a whole number of cache lines apart, and freed with the engine. A stream
+/// visits the tags in the order it created them (every tag hears one broadcast after another),
+/// so what a record touches advances by one fixed stride, which the hardware prefetchers
+/// follow; the heap would put other blocks (map and hash nodes) between tags, at strides that
+/// vary. Chunks double from 64 kB to 16 MB (at 10,000 tags, 16 MB chunks ran the batched records
+/// 6 % faster than 2 MB ones).
+class TagArena {
+ public:
+  /// `bytes` rounded up to 64, at an address aligned to 64.
+  void* take(std::size_t bytes);
+  std::size_t chunk_bytes() const noexcept;  ///< held in chunks, taken or not
+
+ private:
+  struct Free {
+    void operator()(std::byte* p) const noexcept;
+  };
+  struct Chunk {
+    std::unique_ptr<std::byte, Free> data;
+    std::size_t size = 0;
+  };
+  std::vector<Chunk> chunks_;
+  std::size_t used_ = 0;  // bytes taken of the last chunk
+};
 }  // namespace detail
 
 /// The pipeline of one tag. Feed it the rx records it received (r.rx == its id), in time order.
@@ -227,9 +253,16 @@ class DtdoaTag {
   const std::string& id() const noexcept;
 
  private:
-  friend class DtdoaEngine;  // routes its records to Impl in one call
+  friend class DtdoaEngine;  // routes its records to Impl in one call; builds its tags in its arena
   struct Impl;
-  std::unique_ptr<Impl> impl_;
+  /// Deletes a tag's state, or (a DtdoaEngine's tag) only destroys it: its arena holds the memory.
+  struct ImplDelete {
+    bool owned;
+    void operator()(Impl* p) const noexcept;
+  };
+  DtdoaTag(std::string id, std::shared_ptr<const Site> site, std::shared_ptr<const DtdoaOptions> opts,
+           std::shared_ptr<DtdoaAnchorClocks> anchor_clocks, detail::TagArena& arena);
+  std::unique_ptr<Impl, ImplDelete> impl_;
 };
 
 /// Every tag of a stream: routes rx records received by tags (not by site anchors) to one
@@ -247,6 +280,7 @@ class DtdoaEngine {
  private:
   std::shared_ptr<const Site> site_;  // shared with every tag
   std::shared_ptr<const DtdoaOptions> opts_;  // the same
+  detail::TagArena arena_;  // the tags' state (before tags_: destroyed after them)
   std::map<std::string, DtdoaTag, std::less<>> tags_;  // ordered: flush and per_tag by id
   std::shared_ptr<DtdoaAnchorClocks> anchor_clocks_;   // shared by every tag
   // The per-record routing by receiver id: a tag's pipeline, or null for a site anchor (map
