@@ -96,7 +96,7 @@ class ClockTracker {
     Pair* data = inline_pairs;
     std::size_t cap = kInlinePairs;
     std::unique_ptr<Pair[]> heap;  // beyond kInlinePairs
-    Pair inline_pairs[kInlinePairs];
+    Pair inline_pairs[kInlinePairs]{};  // (zeroed: a copy reads them all)
   };
   std::size_t head_ = 0;
   const Pair& front() const noexcept { return ring_.data[head_]; }

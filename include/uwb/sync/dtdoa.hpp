@@ -266,7 +266,8 @@ class DtdoaTag {
 };
 
 /// Every tag of a stream: routes rx records received by tags (not by site anchors) to one
-/// DtdoaTag each, created on first sight; other records are ignored.
+/// DtdoaTag each, created on first sight (its state in the engine's arena, detail::TagArena,
+/// after the tags created before it); other records are ignored.
 class DtdoaEngine {
  public:
   DtdoaEngine(const Site& site, DtdoaOptions opts);
