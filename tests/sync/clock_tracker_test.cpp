@@ -28,6 +28,12 @@ struct Clocks {
   }
   std::int64_t remote(double t_s) const { return wrap(t_s / kDwTick_s); }
   std::int64_t local(double t_s) const { return wrap(offset_ticks + rate * t_s / kDwTick_s); }
+  /// The stamps of an event at t_s, each with its own jitter (remote unwrapped, from 0).
+  template <class Rng, class Dist>
+  std::pair<std::int64_t, std::int64_t> jittered(double t_s, Rng& rng, Dist& jitter) const {
+    const auto r = static_cast<std::int64_t>(std::llround(t_s / kDwTick_s + jitter(rng)));
+    return {r, local(t_s) + std::llround(jitter(rng))};
+  }
 };
 
 TEST(ClockTracker, RecoversRateAndMapsStampsThroughWraps) {
@@ -62,8 +68,7 @@ TEST(ClockTracker, WindowAveragesJitter) {
   int n = 0;
   for (int k = 0; k < 3000; ++k) {
     const double t = 0.018 * k;
-    const auto r = static_cast<std::int64_t>(std::llround(t / kDwTick_s + jitter(rng)));
-    const std::int64_t l = c.local(t) + std::llround(jitter(rng));
+    const auto [r, l] = c.jittered(t, rng, jitter);
     two.add(r, l);
     wide.add(r, l);
     if (k > 100) {
@@ -94,8 +99,7 @@ TEST(ClockTracker, AWindowBeyondTheInlineRingGrowsAndCopiesAndMovesGoOnTheSame) 
   ClockTracker inline_copy(opts), heap_copy(opts), inline_moved(opts), heap_moved(opts);
   for (int k = 0; k < 400; ++k) {
     const double t = 0.018 * k;
-    const auto r = static_cast<std::int64_t>(std::llround(t / kDwTick_s + jitter(rng)));
-    const std::int64_t l = c.local(t) + std::llround(jitter(rng));
+    const auto [r, l] = c.jittered(t, rng, jitter);
     pairs.emplace_back(r, l);
     ASSERT_TRUE(tr.add(r, l));
     if (k == 30) {  // 31 pairs: inline
