@@ -71,10 +71,6 @@ ClockTracker::Ring& ClockTracker::Ring::operator=(Ring&& o) noexcept {
   --n_;
 }
 
-void ClockTracker::reserve(std::size_t pairs) {
-  while (ring_.cap < pairs) grow();
-}
-
 void ClockTracker::reset() {
   head_ = 0;
   ref_x_ = ref_y_ = sx_ = sy_ = sxx_ = sxy_ = 0;

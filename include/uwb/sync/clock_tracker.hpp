@@ -65,9 +65,6 @@ class ClockTracker {
 
   const ClockTrackerCounters& counters() const noexcept { return c_; }
   void reset();
-  /// Sizes the window's storage for at least `pairs` pairs now (it grows by itself as needed;
-  /// this only chooses when it is allocated).
-  void reserve(std::size_t pairs);
 
  private:
   void refit();
