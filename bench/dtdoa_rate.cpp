@@ -7,7 +7,9 @@
 // pushes), and the engine on the general (dynamic-size) TDoA solver; and the engine on two
 // threads, the tags split in two.
 // The records come from the simulator: the thesis lab (master + 5 anchors, 3 ms slots, 1.1 ms
-// pair gap), static tags spread over the room, hanyang channel, 0.45 ns jitter.
+// pair gap), static tags spread over the room, hanyang channel, 0.45 ns jitter. The paths that
+// keep a whole run's fixes write them into storage touched before their clock starts
+// (reserve_touched), so the timed loop is the pipeline's work, not the kernel's page faults.
 //
 //   uwb_dtdoa_rate [--tags N] [--seconds S] [--seed N] [--height] [--rounds N] [--batch N]
 //                  [--profile ROUNDS] [--profile-records] [--step-tol M] [--lambda0 L] [--csv FILE]
@@ -114,10 +116,24 @@ double heap_in_use() {
 #endif
 }
 
+// `v` with room for `n` elements whose memory has been written once. glibc maps a block of
+// over 32 MB fresh from the kernel at every allocation, and the kernel backs it only when it is
+// first written, a page fault per 4 kB page: at 10,000 tags a round's position records (44 MB
+// written of the 73 MB reserved) cost the timed loop some 11,000 faults, over a quarter of the
+// streamed path's time, for storage that is the bench's, not the pipeline's; a consumer
+// handing fixes on (to a file, a socket) reuses a small buffer. Smaller blocks come back warm
+// from glibc's heap after the first round, which is why fewer tags did not show it.
+template <class T>
+void reserve_touched(std::vector<T>& v, std::size_t n, const T& value) {
+  v.assign(n, value);
+  v.clear();
+}
+
 Run time_pipeline(const Site& site, const std::vector<Record>& recs, sync::DtdoaOptions o) {
   o.emit_tdoa = false;
   std::vector<Record> out;
-  out.reserve(recs.size() / 8);  // before the heap is read: only the engine's own is counted
+  // Before the heap is read: only the engine's own is counted.
+  reserve_touched(out, recs.size() / 8, Record(PositionRecord{}));
   const double heap0 = heap_in_use();
   sync::DtdoaEngine engine(site, o);
   const auto t0 = std::chrono::steady_clock::now();
@@ -186,7 +202,7 @@ Run time_frames(const Site& site, const std::vector<std::pair<int, sync::DtdoaFr
   o.emit_tdoa = false;
   std::vector<sync::DtdoaTag> pipes = make_tags(site, o, tags, true);
   std::vector<Record> out;
-  out.reserve(frames.size() / 8);
+  reserve_touched(out, frames.size() / 8, Record(PositionRecord{}));
   const auto t0 = std::chrono::steady_clock::now();
   for (const auto& [tag, f] : frames) pipes[static_cast<std::size_t>(tag)].push(f, out);
   for (auto& p : pipes) p.flush(out);
@@ -204,7 +220,7 @@ Run time_tag_records(const Site& site, const std::vector<Record>& recs, const st
   o.emit_tdoa = false;
   std::vector<sync::DtdoaTag> pipes = make_tags(site, o, tags, true);
   std::vector<Record> out;
-  out.reserve(recs.size() / 8);
+  reserve_touched(out, recs.size() / 8, Record(PositionRecord{}));
   const auto t0 = std::chrono::steady_clock::now();
   for (std::size_t i = 0; i < recs.size(); ++i)
     pipes[static_cast<std::size_t>(rx_tag[i])].push(*std::get_if<RxRecord>(&recs[i]), out);
@@ -222,13 +238,15 @@ Run time_tag_records(const Site& site, const std::vector<Record>& recs, const st
 Run time_sharded(const Site& site, const std::vector<std::vector<Record>>& shards, sync::DtdoaOptions o) {
   o.emit_tdoa = false;
   std::vector<std::size_t> fixes(shards.size(), 0);
+  std::vector<std::vector<Record>> outs(shards.size());
+  for (std::size_t w = 0; w < shards.size(); ++w)
+    reserve_touched(outs[w], shards[w].size() / 8, Record(PositionRecord{}));
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<std::thread> workers;
   for (std::size_t w = 0; w < shards.size(); ++w)
     workers.emplace_back([&, w] {
       sync::DtdoaEngine engine(site, o);
-      std::vector<Record> out;
-      out.reserve(shards[w].size() / 8);
+      std::vector<Record>& out = outs[w];
       for (const Record& r : shards[w]) engine.push(r, out);
       engine.flush(out);
       fixes[w] = out.size();
@@ -247,11 +265,11 @@ Run time_fast(const Site& site, const std::vector<std::pair<int, sync::DtdoaFram
               int tags, sync::DtdoaOptions o, bool shared) {
   std::vector<sync::DtdoaTag> pipes = make_tags(site, o, tags, shared);
   std::vector<sync::DtdoaFix> out;
-  out.reserve(frames.size() / 8);
+  reserve_touched(out, frames.size() / 8, sync::DtdoaFix{});
+  std::vector<int> tags_out;
+  reserve_touched(tags_out, frames.size() / 8, 0);
   sync::DtdoaFix fix;
   const auto t0 = std::chrono::steady_clock::now();
-  std::vector<int> tags_out;
-  tags_out.reserve(out.capacity());
   for (const auto& [tag, f] : frames)
     if (pipes[static_cast<std::size_t>(tag)].push(f, fix) == sync::DtdoaEvent::kFix) {
       out.push_back(fix);
