@@ -35,7 +35,8 @@ bool same(const std::optional<T>& a, const std::optional<T>& b) {
 
 inline bool same(const RangeRecord& a, const RangeRecord& b) {
   return same(a.t, b.t) && a.tag == b.tag && a.anchor == b.anchor && same(a.range_m, b.range_m) &&
-         same(a.sigma_m, b.sigma_m) && same(a.rssi_dbm, b.rssi_dbm) && same(a.fp_dbm, b.fp_dbm);
+         same(a.sigma_m, b.sigma_m) && same(a.rssi_dbm, b.rssi_dbm) && same(a.fp_dbm, b.fp_dbm) &&
+         a.seq == b.seq;
 }
 inline bool same(const TwrRecord& a, const TwrRecord& b) {
   return same(a.t, b.t) && a.initiator == b.initiator && a.responder == b.responder &&
@@ -51,7 +52,8 @@ inline bool same(const RxRecord& a, const RxRecord& b) {
 }
 inline bool same(const TdoaRecord& a, const TdoaRecord& b) {
   return same(a.t, b.t) && a.tag == b.tag && a.anchor_a == b.anchor_a &&
-         a.anchor_b == b.anchor_b && same(a.ddiff_m, b.ddiff_m) && same(a.sigma_m, b.sigma_m);
+         a.anchor_b == b.anchor_b && same(a.ddiff_m, b.ddiff_m) && same(a.sigma_m, b.sigma_m) &&
+         a.seq == b.seq;
 }
 inline bool same(const CirRecord& a, const CirRecord& b) {
   return same(a.t, b.t) && a.tx == b.tx && a.rx == b.rx && same(a.fp_index, b.fp_index) &&

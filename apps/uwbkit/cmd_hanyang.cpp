@@ -207,7 +207,7 @@ int run_run(RunArgs a) {
     const hy::DynamicCase c = hy::read_dynamic_case(dir);
     uwb::solve::EpochOptions eo;
     eo.window_s = a.window;
-    eo.latest_per_anchor = true;
+    eo.repeats = uwb::solve::Repeats::kLatest;
     eo.sliding = a.sliding;
     uwb::solve::RangeTracker tracker(c.site, t);
     std::vector<double> epoch_t;

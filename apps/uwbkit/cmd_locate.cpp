@@ -1,7 +1,9 @@
 // `uwbkit locate`: positions from `range` or `tdoa` records and a site file.
 //
-// Records are grouped into epochs per tag (solve/epochs.hpp: a window of --window seconds that
-// opens at the first unassigned record), each epoch is solved with the chosen solver, and one
+// Records are grouped into epochs per tag (solve/epochs.hpp: an epoch opens at the first
+// unassigned record and holds one measurement per anchor, closed by a repeated anchor, a change
+// of `seq`, half the tag's period or --window seconds; --repeats latest|all keep repeats in the
+// window instead), each epoch is solved with the chosen solver, and one
 // `position` record per epoch is written with its covariance, status, measurement count and
 // PDoP. Per-measurement sigma: the record's sigma_m, else the anchor's sigma_m in the site file,
 // else --sigma. A site anchor's bias_m is subtracted from its ranges. For tdoa epochs the noise
@@ -10,6 +12,7 @@
 // independent variances instead (as a DTDoA tag reports them, thesis eq. (2.47)).
 #include <iostream>
 #include <sstream>
+#include <stdexcept>
 
 #include "command.hpp"
 #include "common.hpp"
@@ -22,10 +25,17 @@ namespace {
 struct LocateArgs {
   std::string site, in, out;
   LocateConfig cfg;
+  std::string repeats = "close";
+  bool latest = false;
   bool lenient = false;
 };
 
-int run_locate(const LocateArgs& a) {
+int run_locate(LocateArgs a) {
+  if (a.latest && a.repeats == "all")
+    throw std::invalid_argument("--latest-per-anchor: contradicts --repeats all");
+  a.cfg.repeats = a.latest || a.repeats == "latest" ? uwb::solve::Repeats::kLatest
+                  : a.repeats == "all"              ? uwb::solve::Repeats::kAll
+                                                    : uwb::solve::Repeats::kClose;
   const uwb::Site site = uwb::io::read_site(a.site);
   uwb::io::ReadReport report;
   std::vector<uwb::Record> records = read_records(a.in, a.lenient, report);
@@ -71,7 +81,11 @@ const Command kLocate{
       sub.add_option("--window", c.window_s, "Epoch window [s] per tag")->check(CLI::PositiveNumber)->capture_default_str();
       sub.add_option("--sigma", c.sigma_m, "Default range / time-of-arrival sigma [m]")
           ->check(CLI::PositiveNumber)->capture_default_str();
-      sub.add_flag("--latest-per-anchor", c.latest, "Keep only the latest measurement per anchor in an epoch");
+      sub.add_option("--repeats", a->repeats,
+                     "A second measurement of an anchor (pair) in an epoch: close (it starts the next epoch), "
+                     "latest (it replaces the first), all (both kept, averaged by the solver)")
+          ->check(CLI::IsMember({"close", "latest", "all"}))->capture_default_str();
+      sub.add_flag("--latest-per-anchor", a->latest, "Same as --repeats latest");
       sub.add_flag("--lenient", a->lenient, "Skip bad input lines (counted and reported) instead of stopping");
       sub.callback([a, &exit_code] { exit_code = run_locate(*a); });
     }};

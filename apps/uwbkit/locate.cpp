@@ -69,7 +69,7 @@ LocateOutput locate(const uwb::Site& site, const std::vector<uwb::Record>& recor
   if (auto e = o.validate(); !e.empty()) throw std::invalid_argument("solver options: " + e);
   out.dim = o.dim;
 
-  const uwb::solve::EpochOptions eo{.window_s = cfg.window_s, .latest_per_anchor = cfg.latest};
+  const uwb::solve::EpochOptions eo{.window_s = cfg.window_s, .repeats = cfg.repeats};
   const auto range_epochs = uwb::solve::group_epochs<uwb::RangeRecord>(ranges, eo);
   const auto diff_epochs = uwb::solve::group_epochs<uwb::TdoaRecord>(diffs, eo);
   out.range_epochs = range_epochs.size();

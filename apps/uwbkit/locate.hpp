@@ -10,6 +10,7 @@
 
 #include "common.hpp"
 #include "uwb/core/records.hpp"
+#include "uwb/solve/epochs.hpp"
 
 namespace uwbkit {
 
@@ -19,7 +20,7 @@ struct LocateConfig {
   std::optional<double> height;  ///< known tag height: dim 2 with z fixed
   double window_s = 0.1;
   double sigma_m = 0.1;  ///< default range / TOA sigma
-  bool latest = false;   ///< latest measurement per anchor (pair) only
+  uwb::solve::Repeats repeats = uwb::solve::Repeats::kClose;  ///< a repeated anchor (pair): epochs.hpp
 };
 
 struct LocateOutput {

@@ -96,6 +96,7 @@ void encode_fields(const RangeRecord& r, K& k) {
   k.opt_num("sigma_m", r.sigma_m);
   k.opt_num("rssi_dbm", r.rssi_dbm);
   k.opt_num("fp_dbm", r.fp_dbm);
+  k.opt_integer("seq", r.seq);
 }
 template <class K>
 void encode_fields(const TwrRecord& r, K& k) {
@@ -128,6 +129,7 @@ void encode_fields(const TdoaRecord& r, K& k) {
   k.str("anchor_b", r.anchor_b);
   k.num("ddiff_m", r.ddiff_m);
   k.opt_num("sigma_m", r.sigma_m);
+  k.opt_integer("seq", r.seq);
 }
 template <class K>
 void encode_fields(const CirRecord& r, K& k) {
@@ -223,6 +225,7 @@ RangeRecord decode_range(S& s) {
   r.sigma_m = nonneg(s, "sigma_m", s.opt_num("sigma_m"));
   r.rssi_dbm = s.opt_num("rssi_dbm");
   r.fp_dbm = s.opt_num("fp_dbm");
+  r.seq = nonneg(s, "seq", s.opt_integer("seq"));
   return r;
 }
 template <class S>
@@ -271,6 +274,7 @@ TdoaRecord decode_tdoa(S& s) {
            "inconsistent");
   r.ddiff_m = s.num("ddiff_m");
   r.sigma_m = nonneg(s, "sigma_m", s.opt_num("sigma_m"));
+  r.seq = nonneg(s, "seq", s.opt_integer("seq"));
   return r;
 }
 template <class S>

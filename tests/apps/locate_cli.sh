@@ -48,6 +48,34 @@ h = errs(sys.argv[4], 0, 8.0)
 assert all(e < 0.5 for e in h), "known-height fixes off"
 PY
 
+# A 10 Hz tag (issue 22): six anchors, all ranged at t = 1.0, 1.1, ... as decimal seconds, one
+# record missing in round 7. Every round is one fix of its own instant, at the default window.
+python3 - "$work" <<'PY'
+import json, math, sys
+work = sys.argv[1]
+anchors = [("A0", 0, 0, 0.2), ("A1", 20, 0, 6.1), ("A2", 20, 15, 0.5), ("A3", 0, 15, 5.0),
+           ("A4", 10, -1, 3.0), ("A5", 10, 16, 1.5)]
+json.dump({"anchors": [{"id": a, "x": x, "y": y, "z": z} for a, x, y, z in anchors]},
+          open(f"{work}/site6.json", "w"))
+with open(f"{work}/tag10hz.jsonl", "w") as f:
+    for k in range(300):
+        t = (10 + k) / 10
+        p = (4 + 0.03 * k, 5 + 0.02 * k, 1.2)
+        for j, (a, x, y, z) in enumerate(anchors):
+            if k == 7 and j == 0:
+                continue
+            f.write(json.dumps({"type": "range", "t": t, "tag": "T", "anchor": a,
+                                "range_m": math.dist(p, (x, y, z))}) + "\n")
+PY
+"$uwbkit" locate --site "$work/site6.json" --in "$work/tag10hz.jsonl" --solver gn --dim 3 -o "$work/tag10hz.csv" 2> /dev/null
+python3 - "$work/tag10hz.csv" <<'PY'
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+assert len(rows) == 300, f"10 Hz tag: {len(rows)} fixes for 300 rounds"
+used = sorted(int(r["n_used"]) for r in rows)
+assert used == [5] + [6] * 299, f"10 Hz tag: measurements per fix {set(used)}"
+PY
+
 # Bad input: one line, exit 2, naming file, line and field.
 printf '{"type":"range","t":0,"tag":"T","anchor":"A0","range_m":1}\n{"type":"range","t":0.1,"tag":"T","anchor":"A0","range_m":-2}\n' > "$work/bad.jsonl"
 set +e

@@ -44,8 +44,8 @@ TEST(Csv, WritesHeaderEmptyOptionalsAndQuotes) {
   CsvWriter w(ss, "range");
   w.write(RangeRecord{.t = 0.5, .tag = "T,1", .anchor = "A\"0", .range_m = 1.25, .fp_dbm = -90});
   EXPECT_EQ(ss.str(),
-            "t,tag,anchor,range_m,sigma_m,rssi_dbm,fp_dbm\n"
-            "0.5,\"T,1\",\"A\"\"0\",1.25,,,-90\n");
+            "t,tag,anchor,range_m,sigma_m,rssi_dbm,fp_dbm,seq\n"
+            "0.5,\"T,1\",\"A\"\"0\",1.25,,,-90,\n");
 }
 
 TEST(Csv, PositionCovIsSixColumnsAndArraysAreSpaceSeparated) {

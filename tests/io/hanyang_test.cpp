@@ -251,7 +251,7 @@ LosRun run_los_case(const char* name, const solve::RangeTrackerOptions& t, Post 
   out.pub = read_rmsd_results(kLos / name / "RMSD_results.txt");
   solve::EpochOptions eo;
   eo.window_s = kEpochWindow_s;
-  eo.latest_per_anchor = true;
+  eo.repeats = solve::Repeats::kLatest;
   solve::RangeTracker tracker(c.site, t);
   std::vector<double> epoch_t;
   const std::vector<PositionRecord> est = post(solve::track_epochs(tracker, c.ranges, eo, &epoch_t));

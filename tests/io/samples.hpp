@@ -18,7 +18,7 @@ inline std::vector<Record> sample_records() {
   constexpr std::int64_t kMinI = std::numeric_limits<std::int64_t>::min();
   std::vector<Record> v;
   v.push_back(RangeRecord{.t = 0.1, .tag = "T1", .anchor = "A0", .range_m = 1.0 / 3,
-                          .sigma_m = 0.05, .rssi_dbm = -80.25, .fp_dbm = -83.5});
+                          .sigma_m = 0.05, .rssi_dbm = -80.25, .fp_dbm = -83.5, .seq = 42});
   v.push_back(RangeRecord{.t = -0.0, .tag = "tag,with \"quotes\"", .anchor = "Ä1", .range_m = 0});
   v.push_back(RangeRecord{.t = 1734567890.123456, .tag = " padded ", .anchor = "A2",
                           .range_m = kDenorm, .sigma_m = kMaxD, .rssi_dbm = -1e-300});
@@ -32,7 +32,7 @@ inline std::vector<Record> sample_records() {
                        .rx_ticks = 987654321, .payload = {{"master_tx", 1.5e10}, {"z", -0.0}}});
   v.push_back(RxRecord{.t = 3.25, .rx = "T1", .tx = "A1", .seq = 0, .tx_ticks = -1, .rx_ticks = 0});
   v.push_back(TdoaRecord{.t = 4, .tag = "T1", .anchor_a = "A0", .anchor_b = "A1",
-                         .ddiff_m = -2.718281828459045, .sigma_m = 0.1});
+                         .ddiff_m = -2.718281828459045, .sigma_m = 0.1, .seq = 0});
   v.push_back(TdoaRecord{.t = 4.5, .tag = "T1", .anchor_a = "A1", .anchor_b = "A2", .ddiff_m = 0});
   v.push_back(CirRecord{.t = 5, .tx = "A0", .rx = "T1", .fp_index = 745.4375,
                         .re = {1, -2.5, 1e-7}, .im = {0, 0.1, -3}});

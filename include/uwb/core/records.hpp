@@ -29,6 +29,7 @@ struct RangeRecord {
   std::optional<double> sigma_m;
   std::optional<double> rssi_dbm;
   std::optional<double> fp_dbm;
+  std::optional<std::int64_t> seq;  ///< the device's ranging-round number, where it reports one
 };
 
 /// Raw two-way ranging timestamps (ticks). SS-TWR uses tx1, rx1, tx2, rx2; DS-TWR adds tx3, rx3.
@@ -65,6 +66,7 @@ struct TdoaRecord {
   std::string anchor_b;
   double ddiff_m = 0;
   std::optional<double> sigma_m;
+  std::optional<std::int64_t> seq;  ///< the device's round number, where it reports one
 };
 
 /// A channel impulse response: complex taps (`re`, `im`) or magnitudes only (`mag`).
