@@ -10,6 +10,7 @@
 
 #include "csv_table.hpp"
 #include "uwb/core/check.hpp"
+#include "uwb/solve/epochs.hpp"
 
 #include <yaml-cpp/yaml.h>
 
@@ -453,8 +454,11 @@ DistanceMatrices build_distance_matrices(const Experiment& e, const MatrixOption
       ++m.ranges_before_t0;
       continue;
     }
-    const std::size_t k =
-        std::min(n_epochs - 1, static_cast<std::size_t>(std::floor((r.t_s - t0) / o.epoch_s)));
+    // A range within solve::kEpochTimeTolerance_s of a bin's start is that bin's (epochs.hpp:
+    // never a float boundary), so ranges logged on the bins' grid land where their times say.
+    const std::size_t k = std::min(
+        n_epochs - 1,
+        static_cast<std::size_t>(std::floor((r.t_s - t0 + solve::kEpochTimeTolerance_s) / o.epoch_s)));
     bins[k][{std::min(a, b), std::max(a, b)}].push_back(r.range_m);
   }
 

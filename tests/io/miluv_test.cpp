@@ -307,6 +307,30 @@ TEST(MiluvMatrices, OptionsValidateNamesTheField) {
   EXPECT_EQ(o.validate().rfind("t0_s:", 0), 0u);
 }
 
+// A range logged on the bins' grid lands in the bin its time names, whatever the division's
+// rounding: (0.3 - 0) / 0.1 is 2.9999999999999996 in doubles (issue 22, 1).
+TEST(MiluvMatrices, RangesOnTheBinGridLandInTheirOwnBin) {
+  Experiment e;
+  e.anchors = {{0, Vec3::Zero()}, {1, Vec3(3, 4, 0)}};
+  for (int k = 0; k < 10; ++k) {
+    RangeRow r;
+    r.t_s = k / 10.0;
+    r.initiator = 0;
+    r.responder = 1;
+    r.range_m = 5.0 + k;  // the bin's number rides in the range
+    e.ranges.push_back(r);
+  }
+  MatrixOptions o;
+  o.epoch_s = 0.1;
+  o.t0_s = 0.0;
+  const DistanceMatrices m = build_distance_matrices(e, o);
+  ASSERT_EQ(m.epochs.size(), 10u);
+  for (std::size_t k = 0; k < m.epochs.size(); ++k) {
+    EXPECT_EQ(m.epochs[k].n_ranges(0, 1), 1) << "bin " << k;
+    EXPECT_EQ(m.epochs[k].measured_m(0, 1), 5.0 + static_cast<double>(k)) << "bin " << k;
+  }
+}
+
 TEST(MiluvMatrices, SymmetricConsistentAndTruthReproducesGtRange) {
   SKIP_WITHOUT_DATA();
   const Experiment e = read_experiment(kExp);
