@@ -108,14 +108,15 @@ struct Stream {
 /// of the round `j * spread_s / (n - 1)` later, plus jitter. The round number rides in range_m
 /// and ddiff_m so that a test can tell which round each record came from.
 Stream regular_stream(double rate_hz, int n_anchors, double spread_s, double jitter_s, int rounds,
-                      std::uint64_t seed, std::optional<std::int64_t> seq_base = std::nullopt) {
+                      std::uint64_t seed, std::optional<std::int64_t> seq_base = std::nullopt,
+                      bool drop = true) {
   Rng rng(seed);
   Stream s;
   for (int k = 0; k < rounds; ++k) {
     const double t_round = std::round((1.0 + k / rate_hz) * 1e6) / 1e6;
     for (int j = 0; j < n_anchors; ++j) {
       // Missing records: one in 20 at random, and the first of every 17th round.
-      if (rng.uniform() < 0.05 || (j == 0 && k % 17 == 5)) continue;
+      if (drop && (rng.uniform() < 0.05 || (j == 0 && k % 17 == 5))) continue;
       const double t = std::round((t_round + j * spread_s / (n_anchors - 1) +
                                    rng.uniform(-jitter_s, jitter_s)) * 1e6) / 1e6;
       const std::string anchor = kAnchorNames[static_cast<std::size_t>(j)];
@@ -150,15 +151,19 @@ TEST(Epochs, RegularStreamsGiveOneEpochPerRound) {
   struct Rate {
     double hz, spread_s;
   };
-  // Spreads: all at once, and a round spread over up to 20 ms (40 ms at 3.3 Hz).
+  // Spreads: all at once, and a round spread over up to 20 ms (40 ms at 3.3 Hz); and round-
+  // robin with no silence between rounds (spread < 0: (n - 1) / n of the period).
   for (const Rate rate : {Rate{10, 0}, Rate{10, 0.02}, Rate{20, 0}, Rate{20, 0.02}, Rate{3.3, 0},
-                          Rate{3.3, 0.04}})
+                          Rate{3.3, 0.04}, Rate{10, -1}, Rate{20, -1}})
     for (int n : {4, 6, 8})
       for (double jitter : {0.0, 0.002}) {
         SCOPED_TRACE(testing::Message() << rate.hz << " Hz, spread " << rate.spread_s << " s, "
                                         << n << " anchors, jitter " << jitter << " s");
-        const Stream s = regular_stream(rate.hz, n, rate.spread_s, jitter, 300,
-                                        mix_seed(kSeed, static_cast<std::uint64_t>(n)));
+        const bool round_robin = rate.spread_s < 0;
+        const double spread_s = round_robin ? (n - 1.0) / (n * rate.hz) : rate.spread_s;
+        const Stream s = regular_stream(rate.hz, n, spread_s, jitter, 300,
+                                        mix_seed(kSeed, static_cast<std::uint64_t>(n)), std::nullopt,
+                                        /*drop=*/!round_robin);
         const auto ranges = std::span<const RangeRecord>(s.ranges);
         expect_one_epoch_per_round(ranges, group_epochs(ranges), &RangeRecord::range_m, s.rounds.size());
         const auto diffs = std::span<const TdoaRecord>(s.diffs);
@@ -166,6 +171,32 @@ TEST(Epochs, RegularStreamsGiveOneEpochPerRound) {
         for (const auto& d : s.diffs) diff_rounds.insert(static_cast<int>(d.ddiff_m));
         expect_one_epoch_per_round(diffs, group_epochs(diffs), &TdoaRecord::ddiff_m, diff_rounds.size());
       }
+}
+
+// Round-robin with no silence and records missing: there is no round boundary to find, so an
+// epoch may start anywhere in a round, but it holds each anchor once and spans less than the
+// period, and no record is lost (simulate_cli's DS-TWR room is such a stream).
+TEST(Epochs, RoundRobinWithMissingRecordsHoldsEachAnchorOnceWithinAPeriod) {
+  constexpr std::uint64_t kSeed = 2203;
+  std::printf("seed %llu\n", static_cast<unsigned long long>(kSeed));
+  for (int n : {4, 6, 8}) {
+    const double period_s = 0.01 * n;  // 10 ms slots
+    const Stream s = regular_stream(1 / period_s, n, (n - 1) * 0.01, 0.0005, 300, mix_seed(kSeed, n));
+    const auto ep = group_epochs<RangeRecord>(s.ranges);
+    std::size_t held = 0;
+    for (const Epoch& e : ep) {
+      std::set<std::string> anchors;
+      for (std::size_t i : e.indices) EXPECT_TRUE(anchors.insert(s.ranges[i].anchor).second) << n << " anchors";
+      EXPECT_LT(s.ranges[e.indices.back()].t - s.ranges[e.indices.front()].t, period_s) << [&] {
+        std::string d;
+        for (std::size_t i : e.indices) d += s.ranges[i].anchor + "@" + std::to_string(s.ranges[i].t) + " ";
+        return d;
+      }();
+      held += e.indices.size();
+    }
+    EXPECT_EQ(held, s.ranges.size());
+    EXPECT_LE(ep.size(), s.rounds.size() * 11 / 10) << n << " anchors";  // a few extra cuts at missing records
+  }
 }
 
 // The issue's case: six anchors, all at t = 1.0, 1.1, 1.2, ... as decimal seconds, window 0.1.

@@ -9,13 +9,16 @@
 ///  - a record whose `seq` differs from the epoch's (where both carry one): the device's own
 ///    statement of which ranging round a measurement belongs to;
 ///  - a record at `window_s` or later after the epoch opened;
-///  - with `kClose` and no `seq` on the epoch's first record, a record at half the tag's period
-///    or later after the epoch opened. The period is the median interval between consecutive
-///    measurements of the same anchor (pair) of that tag (at least kMinPeriodIntervals of them;
-///    otherwise this rule is off). The measurements of one round lie within half a period of
-///    each other as long as a round spreads over less than half the period, and a round whose
-///    first measurements are missing cannot then take the next round's (which a repeated-anchor
-///    rule alone would let it do, and every later round would be shifted by one anchor).
+///  - with `kClose` and no `seq` on the epoch's first record, a record that comes half the
+///    tag's period or more after the epoch's previous record (the silence between two rounds),
+///    or a whole period or more after the epoch opened (a round never lasts longer). The
+///    period is the median interval between consecutive measurements of the same anchor
+///    (pair) of that tag (at least kMinPeriodIntervals of them; otherwise this rule is off).
+///    A round whose first measurements are missing then cannot take the next round's (which
+///    the repeated-anchor rule alone would let it do, and every later round would be shifted
+///    by one anchor), as long as the gaps inside a round are shorter than half the period and
+///    the silence between rounds is longer. A tag that ranges its anchors round-robin with no
+///    silence (each anchor once per period, evenly spaced) is cut by the repeated anchor.
 /// Times are compared with the tolerance kEpochTimeTolerance_s, never at a float boundary: a
 /// record within that tolerance of an epoch's end belongs to the next epoch, so t = 1.1 and
 /// t = 1.0 + 0.1 fall on the same side however the decimal times rounded.
@@ -39,6 +42,7 @@
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <map>
 #include <optional>
 #include <span>
@@ -154,22 +158,26 @@ std::vector<Epoch> group_epochs(std::span<const Rec> records, const EpochOptions
       }
       continue;
     }
-    double half_period_s = opts.window_s;
+    double period_s = std::numeric_limits<double>::infinity();  // unknown: the period rules are off
     if (opts.repeats == Repeats::kClose)
-      if (const auto period = detail::tag_period<Rec>(records, idx)) half_period_s = 0.5 * *period;
+      if (const auto period = detail::tag_period<Rec>(records, idx)) period_s = *period;
     std::size_t k = 0;
     while (k < idx.size()) {
       const Rec& first = records[idx[k]];
       const double t_open = first.t;
       const std::optional<std::int64_t> seq = detail::seq_of(first);
-      // A device's round number is the rule where it gives one: the period rule is then off.
-      const double span_s = seq ? opts.window_s : std::min(opts.window_s, half_period_s);
+      // A device's round number is the rule where it gives one: the period rules are then off.
+      const double max_gap_s = seq ? opts.window_s : 0.5 * period_s;
+      const double max_span_s = seq ? opts.window_s : std::min(opts.window_s, period_s);
       Epoch e;
       e.tag = tag;
       keys.clear();
-      for (; k < idx.size(); ++k) {
+      for (double t_prev = t_open; k < idx.size(); ++k) {
         const Rec& r = records[idx[k]];
-        if (!e.indices.empty() && !detail::within(t_open, r.t, span_s)) break;
+        if (!e.indices.empty() &&
+            (!detail::within(t_open, r.t, max_span_s) || !detail::within(t_prev, r.t, max_gap_s)))
+          break;
+        t_prev = r.t;
         const auto r_seq = detail::seq_of(r);
         if (seq && r_seq && *r_seq != *seq) break;
         auto key = detail::anchor_key(r);
