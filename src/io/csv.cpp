@@ -3,7 +3,9 @@
 // split quote-aware, must have exactly as many cells as the header, and goes through the same
 // decoder as JSON lines (codec_internal.hpp), so both formats accept the same records.
 // Numbers are parsed with std::from_chars (whole cell, locale-free) and written with
-// std::to_chars (shortest round-trip).
+// std::to_chars (shortest round-trip). A non-finite value in an optional number is read as
+// missing and counted (ReadReport::missing_optional); a last row cut short is skipped as
+// "truncated", in strict mode too.
 #include "uwb/io/csv.hpp"
 
 #include <fstream>
@@ -129,12 +131,14 @@ Header parse_header(std::string_view line, std::string_view file, std::size_t li
   return h;
 }
 
-// Decode source over one row (codec_internal.hpp). An empty cell is an absent field.
+// Decode source over one row (codec_internal.hpp). An empty cell is an absent field. A
+// non-finite number (nan, inf, -inf, beyond a double) in an optional numeric field or an rx
+// payload column is absent too, and its name is appended to `missing`.
 class CsvSource {
  public:
   CsvSource(const Header& h, const std::vector<std::string>& cells, std::string_view file,
-            std::size_t line)
-      : h_(h), cells_(cells), file_(file), line_(line) {}
+            std::size_t line, std::vector<std::string>* missing = nullptr)
+      : h_(h), cells_(cells), file_(file), line_(line), missing_(missing) {}
 
   [[noreturn]] void fail(std::string_view field, std::string rule, std::string_view kind) const {
     detail::fail(file_, line_, field, std::move(rule), kind);
@@ -142,7 +146,7 @@ class CsvSource {
   double num(std::string_view f) const { return as_num(f, req(f)); }
   std::optional<double> opt_num(std::string_view f) const {
     const auto c = cell(f);
-    return c ? std::optional(as_num(f, *c)) : std::nullopt;
+    return c ? opt_value(f, *c) : std::nullopt;
   }
   std::int64_t integer(std::string_view f) const { return as_int(f, req(f)); }
   std::optional<std::int64_t> opt_integer(std::string_view f) const {
@@ -180,7 +184,8 @@ class CsvSource {
   std::string cov_field(int i) const { return std::string(detail::kCovColumns[static_cast<std::size_t>(i)]); }
   void payload(RxPayload& out) const {
     for (std::size_t col : h_.payload)
-      if (!cells_[col].empty()) out.emplace(h_.names[col], as_num(h_.names[col], cells_[col]));
+      if (!cells_[col].empty())
+        if (const auto v = opt_value(h_.names[col], cells_[col])) out.emplace(h_.names[col], *v);
   }
 
  private:
@@ -206,6 +211,17 @@ class CsvSource {
     if (!std::isfinite(v)) fail(f, "must be finite (got " + quote_msg(s) + ")", "non-finite");
     return v;
   }
+  // An optional number: non-finite is missing (noted), not a number is an error.
+  std::optional<double> opt_value(std::string_view f, std::string_view s) const {
+    double v = 0;
+    const NumParse p = parse_double(s, v);
+    if (p == NumParse::kSyntax) fail(f, "must be a number (got " + quote_msg(s) + ")", "wrong-type");
+    if (p == NumParse::kRange || !std::isfinite(v)) {
+      if (missing_) missing_->emplace_back(f);
+      return std::nullopt;
+    }
+    return v;
+  }
   std::int64_t as_int(std::string_view f, std::string_view s) const {
     std::int64_t v = 0;
     const auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
@@ -219,6 +235,7 @@ class CsvSource {
   const std::vector<std::string>& cells_;
   std::string_view file_;
   std::size_t line_;
+  std::vector<std::string>* missing_;
 };
 
 // Row writer: one cell per column in header order; absent optionals are empty cells.
@@ -298,10 +315,13 @@ std::vector<Record> read_csv(std::istream& in, std::string_view file, std::strin
   const auto index = static_cast<std::size_t>(idx);
   std::optional<Header> header;
   std::vector<Record> out;
-  std::vector<std::string> cells;
+  std::vector<std::string> cells, missing;
   std::string line;
+  const std::string file_name(file);
   while (std::getline(in, line)) {
     ++rep.lines;
+    // getline sets eof only when the last line has no newline: a recorder stopped mid-row.
+    const bool unterminated = in.eof();
     if (!line.empty() && line.back() == '\r') line.pop_back();  // CRLF files
     if (rep.lines == 1 && line.starts_with("\xEF\xBB\xBF")) line.erase(0, 3);  // UTF-8 BOM
     if (trim(line).empty()) continue;
@@ -309,6 +329,7 @@ std::vector<Record> read_csv(std::istream& in, std::string_view file, std::strin
       header = parse_header(line, file, rep.lines, index);
       continue;
     }
+    cells.clear();
     try {
       if (const std::string rule = split_cells(line, cells); !rule.empty())
         fail(file, rep.lines, "", rule, "malformed");
@@ -320,11 +341,21 @@ std::vector<Record> read_csv(std::istream& in, std::string_view file, std::strin
         fail(file, rep.lines, "type",
              "must be " + quote_msg(type_name) + " in this file (got " + quote_msg(cells[*header->type_col]) + ")",
              "unknown-type");
-      CsvSource src(*header, cells, file, rep.lines);
+      missing.clear();
+      CsvSource src(*header, cells, file, rep.lines, &missing);
       out.push_back(detail::decode(index, src));
       ++rep.records;
       rep.record_lines.push_back(rep.lines);
+      for (const std::string& f : missing) rep.add_missing(file_name, f);
     } catch (const InputError& e) {
+      // Cut short: fewer cells than the header, or its last cell is the one that failed.
+      if (unterminated && (cells.size() < header->names.size() ||
+                           (!e.field().empty() && e.field() == header->names.back()))) {
+        rep.add_skip(InputError(file_name, rep.lines, e.field(),
+                                "last row cut short (no final newline): " + e.rule())
+                         .with_kind("truncated"));
+        continue;
+      }
       if (!opts.lenient) throw;
       rep.add_skip(e);
     }

@@ -4,13 +4,21 @@
 // naming the file, the 1-based line and the column. Lenient reads skip and count (ReadReport).
 // Cells may be double-quoted (RFC 4180: a quoted cell may hold commas, "" is a literal quote),
 // as MILUV's `pair` column "(11, 2)" is.
+//
+// Real devices' oddities (issue 22): an optional cell (opt_number) that is empty or non-finite
+// (`nan`, `-nan`, `inf`, `-inf`, `infinity`, a number beyond a double) is read as missing and
+// counted per file and column once its row is kept; text that is no number at all is still an
+// error. CRLF line ends are read as LF. A last line without its newline that fails to read
+// (the recorder stopped mid-row) is skipped and counted as "truncated", in strict mode too.
 #pragma once
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -95,6 +103,7 @@ class CsvTable {
     if (!split_quoted(line_, cells_))
       throw InputError(name_, line_no_, "", "unterminated quote in the header");
     for (std::size_t i = 0; i < cells_.size(); ++i) columns_[cells_[i]] = i;
+    header_cells_ = cells_.size();
     return true;
   }
 
@@ -108,6 +117,7 @@ class CsvTable {
   /// Next non-empty data row, split into cells; false at end of file. A row with an
   /// unterminated quote is an error (counted and skipped when lenient).
   bool next_row() {
+    pending_missing_.clear();
     while (next_raw()) {
       if (trim(line_).empty()) continue;
       if (split_quoted(line_, cells_)) return true;
@@ -141,6 +151,26 @@ class CsvTable {
     return v;
   }
 
+  /// An optional cell: empty or non-finite (nan, inf, -inf, beyond a double) is missing, counted
+  /// for (file, column) when the row is kept; a cell the row does not have, or text that is no
+  /// number, is an error (it is a corrupt row, not a missing reading).
+  std::optional<double> opt_number(std::size_t col, const std::string& name) {
+    const std::string_view s = cell(col, name);
+    if (s.empty()) {
+      pending_missing_.push_back(name);
+      return std::nullopt;
+    }
+    double v = 0;
+    const auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+    if ((ec != std::errc{} && ec != std::errc::result_out_of_range) || ptr != s.data() + s.size())
+      throw InputError(name_, line_no_, name, "must be a number (got '" + printable(s) + "')");
+    if (ec == std::errc::result_out_of_range || !std::isfinite(v)) {
+      pending_missing_.push_back(name);
+      return std::nullopt;
+    }
+    return v;
+  }
+
   /// The cell as a non-negative integer id.
   int id(std::size_t col, const std::string& name) const {
     const std::string_view s = cell(col, name);
@@ -153,21 +183,44 @@ class CsvTable {
     return v;
   }
 
-  /// Strict mode rethrows; lenient mode counts the skip.
+  /// Strict mode rethrows; lenient mode counts the skip. A last line without its newline is
+  /// taken for a row the recorder cut short when it has fewer cells than the header or its last
+  /// cell is the one that failed: skipped and counted as "truncated" in both modes.
   void fail(const InputError& e) const {
+    if (unterminated_ && truncated_row(e)) {
+      if (report_)
+        report_->add_skip(InputError(name_, line_no_, e.field(),
+                                     "last row cut short (no final newline): " + e.rule())
+                              .with_kind("truncated"));
+      return;
+    }
     if (!opts_.lenient) throw e;
     if (report_) report_->add_skip(e);
   }
-  void kept() const {
+  /// The current row is kept: count it and its optional cells read as missing.
+  void kept() {
     if (report_) {
       ++report_->records;
       report_->record_lines.push_back(line_no_);
+      for (const std::string& f : pending_missing_) report_->add_missing(name_, f);
     }
+    pending_missing_.clear();
   }
 
  private:
+  bool truncated_row(const InputError& e) const {
+    if (e.line() != line_no_) return false;
+    if (cells_.size() < header_cells_) return true;
+    const auto last = std::find_if(columns_.begin(), columns_.end(), [&](const auto& c) {
+      return c.second + 1 == cells_.size();
+    });
+    return last != columns_.end() && last->first == e.field();
+  }
+
   bool next_raw() {
     if (!std::getline(in_, line_)) return false;
+    // getline stops at end of file without a newline only on the last line: eof is set then.
+    unterminated_ = in_.eof();
     ++line_no_;
     if (report_) ++report_->lines;
     if (!line_.empty() && line_.back() == '\r') line_.pop_back();
@@ -181,7 +234,10 @@ class CsvTable {
   std::string line_;
   std::size_t line_no_ = 0;
   std::map<std::string, std::size_t> columns_;
+  std::size_t header_cells_ = 0;
   std::vector<std::string> cells_;
+  bool unterminated_ = false;                  ///< the current line had no newline
+  std::vector<std::string> pending_missing_;   ///< optional cells of this row read as missing
 };
 
 }  // namespace uwb::io::detail

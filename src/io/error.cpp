@@ -40,19 +40,56 @@ void ReadReport::add_skip(const InputError& e) {
   if (first_errors.size() < kMaxKeptErrors) first_errors.emplace_back(e.what());
 }
 
+void ReadReport::add_missing(const std::string& file, const std::string& field, std::size_t n) {
+  missing_optional[{file, field}] += n;
+}
+
+std::size_t ReadReport::missing(const std::string& file, const std::string& field) const {
+  const auto it = missing_optional.find({file, field});
+  return it == missing_optional.end() ? 0 : it->second;
+}
+
+std::size_t ReadReport::missing_total() const {
+  std::size_t n = 0;
+  for (const auto& [key, count] : missing_optional) n += count;
+  return n;
+}
+
+void ReadReport::merge(const ReadReport& o) {
+  lines += o.lines;
+  records += o.records;
+  skipped += o.skipped;
+  for (const auto& [k, n] : o.skipped_by_kind) skipped_by_kind[k] += n;
+  for (const auto& m : o.first_errors)
+    if (first_errors.size() < kMaxKeptErrors) first_errors.push_back(m);
+  for (const auto& [key, n] : o.missing_optional) missing_optional[key] += n;
+}
+
 std::string ReadReport::summary() const {
   std::string s = "read " + std::to_string(lines) + " lines: " + std::to_string(records) +
                   " records, " + std::to_string(skipped) + " skipped";
-  if (skipped_by_kind.empty()) return s;
-  // Most frequent kind first, ties by name, so the line reads the same on every run.
-  std::vector<std::pair<std::string, std::size_t>> kinds(skipped_by_kind.begin(),
-                                                         skipped_by_kind.end());
-  std::stable_sort(kinds.begin(), kinds.end(),
-                   [](const auto& a, const auto& b) { return a.second > b.second; });
-  s += " (";
-  for (std::size_t i = 0; i < kinds.size(); ++i)
-    s += (i ? ", " : "") + std::to_string(kinds[i].second) + " " + kinds[i].first;
-  return s + ")";
+  if (!skipped_by_kind.empty()) {
+    // Most frequent kind first, ties by name, so the line reads the same on every run.
+    std::vector<std::pair<std::string, std::size_t>> kinds(skipped_by_kind.begin(),
+                                                           skipped_by_kind.end());
+    std::stable_sort(kinds.begin(), kinds.end(),
+                     [](const auto& a, const auto& b) { return a.second > b.second; });
+    s += " (";
+    for (std::size_t i = 0; i < kinds.size(); ++i)
+      s += (i ? ", " : "") + std::to_string(kinds[i].second) + " " + kinds[i].first;
+    s += ")";
+  }
+  if (missing_optional.empty()) return s;
+  // Grouped by file (in name order), fields in name order: "4 field.rssi, 3 field.rssi_fp in A5.csv".
+  s += "; optional values read as missing: ";
+  const std::string* file = nullptr;
+  for (const auto& [key, n] : missing_optional) {
+    if (file && *file != key.first) s += " in " + *file + "; ";
+    else if (file) s += ", ";
+    s += std::to_string(n) + " " + key.second;
+    file = &key.first;
+  }
+  return s + " in " + *file;
 }
 
 }  // namespace uwb::io

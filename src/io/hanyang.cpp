@@ -1,7 +1,10 @@
 // Reader for the Hanyang outdoor UWB dataset and its evaluation-window rule (hanyang.hpp).
 // Each file is read line by line; a row is split on commas and every cell the reader uses is
 // parsed strictly (the whole cell must be a finite number), so a corrupt cell is reported with
-// its file, 1-based line and column name instead of being half-read.
+// its file, 1-based line and column name instead of being half-read. The power readings
+// (field.rssi, field.rssi_fp, RSSI(dBm), RSSI_fp(dBm)) and the truth heading are optional: the
+// DWM1001 logs -inf / nan / nothing when a frame's power register reads zero, and no pipeline
+// needs them, so such a cell is read as missing and counted (csv_table.hpp, opt_number).
 #include "uwb/io/hanyang.hpp"
 
 #include "csv_table.hpp"
@@ -70,8 +73,8 @@ AnchorRanges read_anchor_file(const std::filesystem::path& path, const ReadOptio
       rec.tag = kTagId;
       rec.anchor = anchor_id;
       rec.range_m = r;
-      rec.rssi_dbm = tab.number(c_rssi, "field.rssi");
-      rec.fp_dbm = tab.number(c_fp, "field.rssi_fp");
+      rec.rssi_dbm = tab.opt_number(c_rssi, "field.rssi");
+      rec.fp_dbm = tab.opt_number(c_fp, "field.rssi_fp");
       out.ranges.push_back(std::move(rec));
       tab.kept();
     } catch (const InputError& e) {
@@ -97,7 +100,7 @@ std::vector<TruthRecord> read_trajectory(const std::filesystem::path& path,
       rec.x = tab.number(c_x, "x");
       rec.y = tab.number(c_y, "y");
       rec.z = tab.number(c_z, "z");
-      rec.yaw_rad = tab.number(c_h, "heading_degrees") * kDegToRad;
+      if (const auto h = tab.opt_number(c_h, "heading_degrees")) rec.yaw_rad = *h * kDegToRad;
       if (!out.empty() && rec.t < out.back().t)
         throw InputError(tab.name(), tab.line_no(), "timestamp", "must not decrease")
             .with_kind("out-of-range");
@@ -273,8 +276,8 @@ StaticFile read_static_file(const std::filesystem::path& path, const ReadOptions
     try {
       const double t = tab.number(c_t, "timestamp");
       const double d = tab.number(c_d, "Distance");
-      const double rssi = tab.number(c_rssi, "RSSI(dBm)");
-      const double fp = tab.number(c_fp, "RSSI_fp(dBm)");
+      const std::optional<double> rssi = tab.opt_number(c_rssi, "RSSI(dBm)");
+      const std::optional<double> fp = tab.opt_number(c_fp, "RSSI_fp(dBm)");
       tab.number(c_anchor, "anchor_id");  // validated: a corrupt row is not trusted
       if (tab.cells().size() != c_anchor + 1)
         throw InputError(tab.name(), tab.line_no(), "anchor_id",

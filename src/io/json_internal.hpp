@@ -6,6 +6,8 @@
 // nesting deeper than kMaxDepth, counts lines (so site errors name the line of the key), and
 // turns nlohmann's exceptions into InputError: NaN/Infinity literals and numbers that overflow
 // a double become kind "non-finite" naming the key they follow, everything else "malformed".
+// The record readers ask for NaN/Infinity literals to be read as null instead (a device log
+// written by Python's json module carries them), so an optional field holding one is missing.
 #pragma once
 
 #include <map>
@@ -32,27 +34,52 @@ struct ObjectLines {
 /// Parses `text` whose first line is `first_line` of `file`. With `multiline`, errors name the
 /// line the lexer is on; without, `text` is one record line and every error names first_line
 /// (even if the text holds a raw newline). If `objects` is given, appends the objects of
-/// depth <= 2 in document order.
+/// depth <= 2 in document order. If `nonfinite_keys` is given, the bare tokens NaN, Infinity,
+/// -Infinity (and inf, nan in any case; what Python's json.dumps writes for non-finite floats)
+/// are read as null, and the key each followed is appended (decode then reads an optional
+/// field as missing and rejects a required one as non-finite); without it they are errors.
 json parse_json(std::string_view text, std::string_view file, std::size_t first_line,
-                bool multiline, std::vector<ObjectLines>* objects = nullptr);
+                bool multiline, std::vector<ObjectLines>* objects = nullptr,
+                std::vector<std::string>* nonfinite_keys = nullptr);
+
+/// True when `text` ends inside a string or before its outermost object or array closes: a
+/// line cut short (read_jsonl's "truncated" last line).
+bool unclosed_json(std::string_view text);
+
+/// Where a decode source notes what it read as missing: optional fields (null, "", a
+/// non-finite token or string) by name, and the keys whose bare non-finite token parse_json
+/// turned into null (for the messages of required fields).
+struct MissingNotes {
+  std::vector<std::string> fields;
+  std::vector<std::string> nonfinite_keys;
+};
 
 /// `"..."` with JSON escapes.
 void append_json_string(std::string& out, std::string_view s);
 
 /// Reads record (or anchor) fields from a JSON object. Errors name `prefix + field` and the
 /// line of that key when `key_lines` knows it, else `line`. A null value is an absent optional.
+/// With `notes` (the record readers), an optional number given as null, "" or a non-finite
+/// string ("nan", "-inf", ...) is absent too and noted in notes->fields; rx payload keys alike.
 class JsonSource {
  public:
   JsonSource(const json& obj, std::string_view file, std::size_t line, std::string prefix = {},
-             const std::map<std::string, std::size_t, std::less<>>* key_lines = nullptr)
-      : obj_(obj), file_(file), line_(line), prefix_(std::move(prefix)), key_lines_(key_lines) {}
+             const std::map<std::string, std::size_t, std::less<>>* key_lines = nullptr,
+             MissingNotes* notes = nullptr)
+      : obj_(obj), file_(file), line_(line), prefix_(std::move(prefix)), key_lines_(key_lines),
+        notes_(notes) {}
 
   [[noreturn]] void fail(std::string_view field, std::string rule, std::string_view kind) const;
 
   double num(std::string_view f) const { return as_num(f, req(f)); }
   std::optional<double> opt_num(std::string_view f) const {
     const json* v = opt(f);
-    return v ? std::optional(as_num(f, *v)) : std::nullopt;
+    if (!v) return std::nullopt;
+    if (missing_string(*v)) {
+      note(f);
+      return std::nullopt;
+    }
+    return as_num(f, *v);
   }
   std::int64_t integer(std::string_view f) const { return as_int(f, req(f)); }
   std::optional<std::int64_t> opt_integer(std::string_view f) const {
@@ -73,6 +100,11 @@ class JsonSource {
  private:
   const json* opt(std::string_view f) const;
   const json& req(std::string_view f) const;
+  /// With notes: "" or a non-finite word ("nan", "-inf", "Infinity", ...) as a JSON string.
+  bool missing_string(const json& v) const;
+  void note(std::string_view f) const {
+    if (notes_) notes_->fields.emplace_back(prefix_ + std::string(f));
+  }
   double as_num(std::string_view f, const json& v) const;
   std::int64_t as_int(std::string_view f, const json& v) const;
   std::string as_str(std::string_view f, const json& v) const;
@@ -82,6 +114,7 @@ class JsonSource {
   std::size_t line_;
   std::string prefix_;
   const std::map<std::string, std::size_t, std::less<>>* key_lines_;
+  MissingNotes* notes_;
 };
 
 }  // namespace uwb::io::detail

@@ -66,6 +66,44 @@ bool is_nonfinite_word(std::string_view w) {
   return l == "nan" || l == "inf" || l == "infinity";
 }
 
+// `text` with every bare non-finite token (outside strings) replaced by null; the key each
+// followed is appended to `keys`.
+std::string null_nonfinite(std::string_view s, std::vector<std::string>& keys) {
+  std::string out, key, str;
+  out.reserve(s.size());
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const char c = s[i];
+    if (c == '"') {  // copy the string; it is a key if a ':' follows
+      const std::size_t start = i;
+      str.clear();
+      for (++i; i < s.size() && s[i] != '"'; ++i) {
+        if (s[i] == '\\') ++i;
+        if (i < s.size()) str += s[i];
+      }
+      out.append(s.substr(start, i + 1 - start));
+      std::size_t j = i + 1;
+      while (j < s.size() && std::isspace(static_cast<unsigned char>(s[j]))) ++j;
+      if (j < s.size() && s[j] == ':') key = str;
+    } else if (std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '+' || c == '.') {
+      std::size_t j = i;
+      while (j < s.size() && (std::isalnum(static_cast<unsigned char>(s[j])) || s[j] == '-' ||
+                              s[j] == '+' || s[j] == '.'))
+        ++j;
+      const std::string_view w = s.substr(i, j - i);
+      if (is_nonfinite_word(w)) {
+        out += "null";
+        keys.push_back(key);
+      } else {
+        out.append(w);
+      }
+      i = j - 1;
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
+
 std::string got(const json& v) {
   if (v.is_string()) return quote_msg(v.get_ref<const std::string&>());
   if (v.is_number_float()) return fmt_num(v.get<double>());
@@ -75,8 +113,28 @@ std::string got(const json& v) {
 
 }  // namespace
 
+bool unclosed_json(std::string_view s) {
+  int depth = 0;
+  bool in_string = false;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const char c = s[i];
+    if (in_string) {
+      if (c == '\\') ++i;
+      else if (c == '"') in_string = false;
+    } else if (c == '"') {
+      in_string = true;
+    } else if (c == '{' || c == '[') {
+      ++depth;
+    } else if (c == '}' || c == ']') {
+      --depth;
+    }
+  }
+  return in_string || depth > 0;
+}
+
 json parse_json(std::string_view text, std::string_view file, std::size_t first_line,
-                bool multiline, std::vector<ObjectLines>* objects) {
+                bool multiline, std::vector<ObjectLines>* objects,
+                std::vector<std::string>* nonfinite_keys) {
   std::size_t newlines = 0;
   std::size_t ignored_newlines = 0;
   std::size_t& counted = multiline ? newlines : ignored_newlines;
@@ -127,9 +185,17 @@ json parse_json(std::string_view text, std::string_view file, std::size_t first_
     const std::size_t line =
         first_line +
         (multiline ? static_cast<std::size_t>(std::count(text.begin(), text.begin() + at, '\n')) : 0);
-    if (auto key = key_before_token(text, is_nonfinite_word))
+    if (auto key = key_before_token(text, is_nonfinite_word)) {
+      if (nonfinite_keys) {  // read the tokens as null; a second failure is reported as it is
+        std::vector<std::string> keys;
+        const std::string nulled = null_nonfinite(text, keys);
+        json j = parse_json(nulled, file, first_line, multiline, objects);
+        nonfinite_keys->insert(nonfinite_keys->end(), keys.begin(), keys.end());
+        return j;
+      }
       fail(file, line, *key, "must be finite (NaN and Infinity are not JSON numbers)",
            "non-finite");
+    }
     std::string msg = e.what();
     const auto colon = msg.find(": ", msg.find("parse error"));
     msg = colon == std::string::npos ? msg : msg.substr(colon + 2);
@@ -178,7 +244,18 @@ void JsonSource::fail(std::string_view field, std::string rule, std::string_view
 
 const json* JsonSource::opt(std::string_view f) const {
   const auto it = obj_.find(f);
-  return it == obj_.end() || it->is_null() ? nullptr : &*it;
+  if (it == obj_.end()) return nullptr;
+  if (it->is_null()) {
+    note(f);
+    return nullptr;
+  }
+  return &*it;
+}
+
+bool JsonSource::missing_string(const json& v) const {
+  if (!notes_ || !v.is_string()) return false;
+  const std::string& s = v.get_ref<const std::string&>();
+  return s.empty() || is_nonfinite_word(s);
 }
 
 const json& JsonSource::req(std::string_view f) const {
@@ -188,6 +265,12 @@ const json& JsonSource::req(std::string_view f) const {
 }
 
 double JsonSource::as_num(std::string_view f, const json& v) const {
+  if (v.is_null() && notes_) {  // a bare NaN / Infinity token that parse_json read as null
+    const std::string key(f.substr(0, f.find('[')));
+    const auto& k = notes_->nonfinite_keys;
+    if (std::find(k.begin(), k.end(), key) != k.end())
+      fail(f, "must be finite (NaN and Infinity are not JSON numbers)", "non-finite");
+  }
   if (!v.is_number()) fail(f, "must be a number (got " + got(v) + ")", "wrong-type");
   const double d = v.get<double>();
   if (!std::isfinite(d)) fail(f, "must be finite (got " + fmt_num(d) + ")", "non-finite");
@@ -244,6 +327,10 @@ void JsonSource::payload(RxPayload& out) const {
     if (k == "type" || is_field(kRxIndex, k, false)) continue;
     if (const std::string rule = name_rule(k); !rule.empty())
       fail(k, "payload key " + rule, "bad-value");
+    if (notes_ && (it->is_null() || missing_string(*it))) {  // a reading that is not a number
+      note(k);
+      continue;
+    }
     if (!it->is_number())
       fail(k, "unknown field (rx payload fields must be numbers, got " + got(*it) + ")",
            "unknown-field");

@@ -1,7 +1,9 @@
 // JSON-lines codec (jsonl.hpp): each line is parsed strictly (json_internal.hpp), its `type`
 // picks the record, unknown keys are rejected before any field is read (rx keeps extra
 // numeric keys as payload), and the shared decoder (codec_internal.hpp) applies the value
-// rules. The writer emits the fields in their documented order with shortest round-trip
+// rules. An optional number given as null, "", a non-finite string or a bare NaN / Infinity
+// token is read as missing and counted (ReadReport::missing_optional); a last line cut short
+// is skipped as "truncated". The writer emits the fields in their documented order with shortest round-trip
 // doubles, so write -> read gives back the same bits.
 #include "uwb/io/jsonl.hpp"
 
@@ -70,8 +72,11 @@ struct JsonSink {
 
 }  // namespace
 
-Record parse_jsonl_line(std::string_view text, std::string_view file, std::size_t line_no) {
-  const json j = detail::parse_json(text, file, line_no, false);
+namespace {
+
+Record parse_line(std::string_view text, std::string_view file, std::size_t line_no,
+                  detail::MissingNotes& notes) {
+  const json j = detail::parse_json(text, file, line_no, false, nullptr, &notes.nonfinite_keys);
   if (!j.is_object()) fail(file, line_no, "", "a record must be a JSON object", "wrong-type");
   const auto t = j.find("type");
   if (t == j.end()) fail(file, line_no, "type", std::string(detail::kMissing), "missing-field");
@@ -88,8 +93,19 @@ Record parse_jsonl_line(std::string_view text, std::string_view file, std::size_
       if (it.key() != "type" && !detail::is_field(index, it.key(), false))
         fail(file, line_no, it.key(), "unknown field for type " + detail::quote_msg(type),
              "unknown-field");
-  detail::JsonSource src(j, file, line_no);
+  detail::JsonSource src(j, file, line_no, {}, nullptr, &notes);
   return detail::decode(index, src);
+}
+
+}  // namespace
+
+Record parse_jsonl_line(std::string_view text, std::string_view file, std::size_t line_no,
+                        std::vector<std::string>* missing_optional) {
+  detail::MissingNotes notes;
+  Record r = parse_line(text, file, line_no, notes);
+  if (missing_optional)
+    missing_optional->insert(missing_optional->end(), notes.fields.begin(), notes.fields.end());
+  return r;
 }
 
 std::vector<Record> read_jsonl(std::istream& in, std::string_view file, const ReadOptions& opts,
@@ -100,18 +116,29 @@ std::vector<Record> read_jsonl(std::istream& in, std::string_view file, const Re
   std::vector<Record> out;
   std::string line;
   std::size_t content_lines = 0;
+  const std::string file_name(file);
   while (std::getline(in, line)) {
     ++rep.lines;
+    // getline sets eof only when the last line has no newline: a logger stopped mid-write.
+    const bool unterminated = in.eof();
     std::string_view s = line;
     while (!s.empty() && (s.back() == '\r' || s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
     while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
     if (s.empty() || s.front() == '#') continue;
     ++content_lines;
     try {
-      out.push_back(parse_jsonl_line(s, file, rep.lines));
+      detail::MissingNotes notes;
+      out.push_back(parse_line(s, file, rep.lines, notes));
       ++rep.records;
       rep.record_lines.push_back(rep.lines);
+      for (const std::string& f : notes.fields) rep.add_missing(file_name, f);
     } catch (const InputError& e) {
+      if (unterminated && detail::unclosed_json(s)) {  // cut short: skipped in both modes
+        rep.add_skip(InputError(file_name, rep.lines, "",
+                                "last line cut short (no final newline, the object not closed)")
+                         .with_kind("truncated"));
+        continue;
+      }
       if (!opts.lenient) throw;
       rep.add_skip(e);
     }

@@ -43,13 +43,11 @@ class Table : public detail::CsvTable {
   }
 };
 
-/// Adds one file's report to a total (records counted by the caller).
+/// Adds one file's report to a total (records counted by the caller, after duplicates).
 void add_report(ReadReport& total, const ReadReport& rep) {
-  total.lines += rep.lines;
-  total.skipped += rep.skipped;
-  for (const auto& [k, n] : rep.skipped_by_kind) total.skipped_by_kind[k] += n;
-  for (const auto& m : rep.first_errors)
-    if (total.first_errors.size() < ReadReport::kMaxKeptErrors) total.first_errors.push_back(m);
+  const std::size_t records = total.records;
+  total.merge(rep);
+  total.records = records;
 }
 
 YAML::Node load_yaml(const fs::path& path) {
@@ -135,8 +133,13 @@ std::vector<RangeRow> read_ranges(const fs::path& path, const std::string& robot
     const char* name;
     double RangeRow::*field;
   };
-  static const Col kNumbers[] = {
-      {"timestamp", &RangeRow::t_s},         {"range", &RangeRow::range_m},
+  static const Col kNumbers[] = {{"timestamp", &RangeRow::t_s}, {"range", &RangeRow::range_m}};
+  // Optional (miluv.hpp): empty or non-finite is read as missing and counted.
+  struct OptCol {
+    const char* name;
+    std::optional<double> RangeRow::*field;
+  };
+  static const OptCol kOptional[] = {
       {"gt_range", &RangeRow::gt_range_m},   {"bias", &RangeRow::bias_m},
       {"range_raw", &RangeRow::range_raw_m}, {"std", &RangeRow::std_m},
       {"fpp1", &RangeRow::fpp1_dbm},         {"fpp2", &RangeRow::fpp2_dbm},
@@ -150,8 +153,9 @@ std::vector<RangeRow> read_ranges(const fs::path& path, const std::string& robot
       {"tx1", &DsTwrStamps::tx1_ns}, {"rx1", &DsTwrStamps::rx1_ns}, {"tx2", &DsTwrStamps::tx2_ns},
       {"rx2", &DsTwrStamps::rx2_ns}, {"tx3", &DsTwrStamps::tx3_ns}, {"rx3", &DsTwrStamps::rx3_ns},
   };
-  std::vector<std::size_t> cols, stamp_cols;
+  std::vector<std::size_t> cols, opt_cols, stamp_cols;
   for (const Col& c : kNumbers) cols.push_back(tab.column(c.name));
+  for (const OptCol& c : kOptional) opt_cols.push_back(tab.column(c.name));
   for (const Stamp& c : kStamps) stamp_cols.push_back(tab.column(c.name));
   const std::size_t c_from = tab.column("from_id"), c_to = tab.column("to_id");
   std::vector<RangeRow> out;
@@ -165,6 +169,8 @@ std::vector<RangeRow> read_ranges(const fs::path& path, const std::string& robot
       r.responder = tab.id(c_to, "to_id");
       for (std::size_t k = 0; k < cols.size(); ++k)
         r.*(kNumbers[k].field) = tab.number(cols[k], kNumbers[k].name);
+      for (std::size_t k = 0; k < opt_cols.size(); ++k)
+        r.*(kOptional[k].field) = tab.opt_number(opt_cols[k], kOptional[k].name);
       for (std::size_t k = 0; k < stamp_cols.size(); ++k)
         r.stamps.*(kStamps[k].field) = tab.number(stamp_cols[k], kStamps[k].name);
       if (r.initiator == r.responder)
@@ -198,12 +204,21 @@ std::vector<PassiveRow> read_passive(const fs::path& path, const ReadOptions& op
       {"tx3_n", &PassiveRow::tx3_ns},         {"rx3_n", &PassiveRow::rx3_ns},
       {"skew1", &PassiveRow::cfo1_ppm},       {"skew2", &PassiveRow::cfo2_ppm},
       {"skew3", &PassiveRow::cfo3_ppm},       {"skew1_n", &PassiveRow::cfo_r1_ppm},
-      {"skew2_n", &PassiveRow::cfo_i2_ppm},   {"fpp1", &PassiveRow::fpp1_dbm},
-      {"fpp2", &PassiveRow::fpp2_dbm},        {"fpp3", &PassiveRow::fpp3_dbm},
-      {"range_n", &PassiveRow::range_ir_m},   {"gt_range_n", &PassiveRow::gt_range_ir_m},
+      {"skew2_n", &PassiveRow::cfo_i2_ppm},
   };
-  std::vector<std::size_t> cols;
+  // Optional (miluv.hpp): empty or non-finite is read as missing and counted.
+  struct OptCol {
+    const char* name;
+    std::optional<double> PassiveRow::*field;
+  };
+  static const OptCol kOptional[] = {
+      {"fpp1", &PassiveRow::fpp1_dbm},      {"fpp2", &PassiveRow::fpp2_dbm},
+      {"fpp3", &PassiveRow::fpp3_dbm},      {"range_n", &PassiveRow::range_ir_m},
+      {"gt_range_n", &PassiveRow::gt_range_ir_m},
+  };
+  std::vector<std::size_t> cols, opt_cols;
   for (const Col& c : kNumbers) cols.push_back(tab.column(c.name));
+  for (const OptCol& c : kOptional) opt_cols.push_back(tab.column(c.name));
   const std::size_t c_my = tab.column("my_id"), c_from = tab.column("from_id"),
                     c_to = tab.column("to_id");
   std::vector<PassiveRow> out;
@@ -217,6 +232,8 @@ std::vector<PassiveRow> read_passive(const fs::path& path, const ReadOptions& op
       r.responder = tab.id(c_to, "to_id");
       for (std::size_t k = 0; k < cols.size(); ++k)
         r.*(kNumbers[k].field) = tab.number(cols[k], kNumbers[k].name);
+      for (std::size_t k = 0; k < opt_cols.size(); ++k)
+        r.*(kOptional[k].field) = tab.opt_number(opt_cols[k], kOptional[k].name);
       if (r.listener == r.initiator || r.listener == r.responder || r.initiator == r.responder)
         throw InputError(tab.name(), tab.line_no(), "my_id",
                          "listener, initiator and responder must be three different nodes")

@@ -213,6 +213,54 @@ INSTANTIATE_TEST_SUITE_P(
     [](const auto& info) { return std::string(info.param.name); });
 #undef H_
 
+// Issue 22 part 2: a non-finite value (nan, -nan, inf, -inf, Infinity, beyond a double) in an
+// optional column is read as missing and counted per file and column; the record is kept. An
+// empty cell is the format's own "absent" (what CsvWriter writes) and is not counted. Before the
+// fix the first row threw "rssi_dbm: must be finite".
+TEST(Csv, NonFiniteOptionalIsMissingAndCounted) {
+  ReadReport rep;
+  const auto recs = read_text(
+      "t,tag,anchor,range_m,sigma_m,rssi_dbm,fp_dbm\r\n"
+      "0,T,A,1,,-inf,nan\r\n"
+      "1,T,A,2,inf,-nan,-Infinity\r\n"
+      "2,T,A,3,0.1,1e999,\r\n"
+      "3,T,A,4,,-80.5,-81\r\n",
+      "range", {}, &rep, "dev.range.csv");
+  ASSERT_EQ(recs.size(), 4u);
+  for (int i = 0; i < 3; ++i) {
+    const auto& r = std::get<RangeRecord>(recs[static_cast<std::size_t>(i)]);
+    EXPECT_EQ(r.range_m, i + 1);
+    EXPECT_FALSE(r.rssi_dbm || r.fp_dbm);
+  }
+  EXPECT_FALSE(std::get<RangeRecord>(recs[1]).sigma_m.has_value());
+  EXPECT_EQ(*std::get<RangeRecord>(recs[3]).fp_dbm, -81);
+  EXPECT_EQ(rep.missing("dev.range.csv", "rssi_dbm"), 3u);
+  EXPECT_EQ(rep.missing("dev.range.csv", "fp_dbm"), 2u);
+  EXPECT_EQ(rep.missing("dev.range.csv", "sigma_m"), 1u);
+  EXPECT_EQ(rep.missing_total(), 6u);
+  // rx payload: a non-finite value drops that key of that record, counted.
+  rep = {};
+  const auto rx = read_text("t,rx,tx,seq,tx_ticks,rx_ticks,rssi_dbm,m\n0,T,A,1,2,3,-inf,5\n", "rx",
+                            {}, &rep, "dev.rx.csv");
+  EXPECT_EQ(std::get<RxRecord>(rx[0]).payload.count("rssi_dbm"), 0u);
+  EXPECT_EQ(rep.missing("dev.rx.csv", "rssi_dbm"), 1u);
+  // A required field stays an error, and garbage in an optional one too.
+  EXPECT_THROW(read_text("t,tag,anchor,range_m\n0,T,A,-inf\n", "range"), InputError);
+  EXPECT_THROW(read_text("t,tag,anchor,range_m,rssi_dbm\n0,T,A,1,-8x\n", "range"), InputError);
+}
+
+// A last row cut short (no final newline, too few cells) is dropped and counted as
+// "truncated", strict too; the same row with its newline is an ordinary error.
+TEST(Csv, TruncatedLastRowIsDroppedAndCounted) {
+  ReadReport rep;
+  const auto recs = read_text("t,tag,anchor,range_m,rssi_dbm\n0,T,A,1,-80\n1,T,A,2,-81\n2,T,A",
+                              "range", {}, &rep);
+  EXPECT_EQ(recs.size(), 2u);
+  EXPECT_EQ(rep.skipped_by_kind["truncated"], 1u);
+  EXPECT_EQ(rep.summary(), "read 4 lines: 2 records, 1 skipped (1 truncated)");
+  EXPECT_THROW(read_text("t,tag,anchor,range_m,rssi_dbm\n0,T,A,1,-80\n2,T,A\n", "range"), InputError);
+}
+
 TEST(Csv, LenientSkipsBadRowsButNotABadHeader) {
   ReadReport rep;
   const auto recs = read_text("t,tag,anchor,range_m\n0,T,A,1\n0,T,A\n0,T,A,nan\n1,T,A,2\n", "range",

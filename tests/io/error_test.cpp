@@ -26,5 +26,26 @@ TEST(ReadReport, SummaryOrdersKindsByCount) {
   EXPECT_EQ(r.first_errors.size(), ReadReport::kMaxKeptErrors);
 }
 
+TEST(ReadReport, SummaryListsOptionalValuesReadAsMissingPerFileAndField) {
+  ReadReport r;
+  r.lines = 10;
+  r.records = 9;
+  r.add_skip(InputError("b.csv", 10, "", "cut").with_kind("truncated"));
+  r.add_missing("b.csv", "field.rssi");
+  r.add_missing("b.csv", "field.rssi", 2);
+  r.add_missing("a.csv", "field.rssi_fp");
+  EXPECT_EQ(r.missing("b.csv", "field.rssi"), 3u);
+  EXPECT_EQ(r.missing("b.csv", "field.rssi_fp"), 0u);
+  EXPECT_EQ(r.missing_total(), 4u);
+  EXPECT_EQ(r.summary(), "read 10 lines: 9 records, 1 skipped (1 truncated); optional values read "
+                         "as missing: 1 field.rssi_fp in a.csv; 3 field.rssi in b.csv");
+  ReadReport total;
+  total.merge(r);
+  total.merge(r);
+  EXPECT_EQ(total.missing("b.csv", "field.rssi"), 6u);
+  EXPECT_EQ(total.skipped_by_kind["truncated"], 2u);
+  EXPECT_EQ(total.records, 18u);
+}
+
 }  // namespace
 }  // namespace uwb::io

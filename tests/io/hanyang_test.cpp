@@ -174,6 +174,116 @@ TEST(HanyangReader, TruncatedRowMissingColumnNamesTheColumn) {
   }
 }
 
+// Issue 22 part 2: devices log `-inf`, `nan`, `inf` or nothing for a power reading when the
+// frame's power register reads zero. field.rssi / field.rssi_fp are optional (no pipeline uses
+// them): such a cell is read as missing, counted per file and field, and the range is kept.
+// On the code before the fix the first row threw "field.rssi: must be finite".
+TEST(HanyangReader, NonFiniteOrEmptyPowerIsMissingCountedAndTheRangeKept) {
+  const fs::path p = temp_dir("power") / "A5.csv";
+  write(p,
+        "%time,field.stamp,field.id,field.x,field.y,field.z,field.distanceFromTag,field.rssi,field.rssi_fp\n"
+        "1,1000000000,5,2.5775,-0.87,1.97,6.15,-inf,-80.97\n"
+        "2,1100000000,5,2.5775,-0.87,1.97,6.16,nan,-inf\n"
+        "3,1200000000,5,2.5775,-0.87,1.97,6.17,inf,\n"
+        "4,1300000000,5,2.5775,-0.87,1.97,6.18,,-nan\n"
+        "5,1400000000,5,2.5775,-0.87,1.97,6.19,-79.85,-80.66\n");
+  io::ReadReport rep;
+  const AnchorRanges a = read_anchor_file(p, {}, &rep);  // strict: nothing to stop on
+  ASSERT_EQ(a.ranges.size(), 5u);
+  for (std::size_t i = 0; i < 5; ++i) EXPECT_NEAR(a.ranges[i].range_m, 6.15 + 0.01 * double(i), 1e-12);
+  EXPECT_FALSE(a.ranges[0].rssi_dbm.has_value());
+  EXPECT_DOUBLE_EQ(*a.ranges[0].fp_dbm, -80.97);
+  EXPECT_FALSE(a.ranges[1].rssi_dbm || a.ranges[1].fp_dbm);
+  EXPECT_FALSE(a.ranges[2].rssi_dbm || a.ranges[2].fp_dbm);
+  EXPECT_FALSE(a.ranges[3].rssi_dbm || a.ranges[3].fp_dbm);
+  EXPECT_DOUBLE_EQ(*a.ranges[4].rssi_dbm, -79.85);
+  EXPECT_EQ(rep.records, 5u);
+  EXPECT_EQ(rep.skipped, 0u);
+  EXPECT_EQ(rep.missing(p.string(), "field.rssi"), 4u);
+  EXPECT_EQ(rep.missing(p.string(), "field.rssi_fp"), 3u);
+  EXPECT_EQ(rep.missing_total(), 7u);
+  EXPECT_NE(rep.summary().find("4 field.rssi, 3 field.rssi_fp in " + p.string()), std::string::npos)
+      << rep.summary();
+  // A corrupt power cell is still an error: it is not a reading at all.
+  write(p,
+        "%time,field.stamp,field.id,field.x,field.y,field.z,field.distanceFromTag,field.rssi,field.rssi_fp\n"
+        "1,1000000000,5,2.5775,-0.87,1.97,6.15,-8x0,-80.97\n");
+  try {
+    read_anchor_file(p);
+    FAIL() << "a corrupt rssi cell must throw";
+  } catch (const io::InputError& e) {
+    EXPECT_EQ(e.line(), 2u);
+    EXPECT_EQ(e.field(), "field.rssi");
+  }
+}
+
+// The range is required: a non-finite or empty one is still an error naming file, line, field
+// and rule, or (lenient) skipped and counted; its row's power cells are then not counted.
+TEST(HanyangReader, NonFiniteRangeIsStillAnErrorOrSkippedLenient) {
+  const fs::path p = temp_dir("bad_range") / "A9.csv";
+  write(p,
+        "%time,field.stamp,field.id,field.x,field.y,field.z,field.distanceFromTag,field.rssi,field.rssi_fp\n"
+        "1,1000000000,9,2.5775,-0.87,1.97,6.15,-79,-80\n"
+        "2,1100000000,9,2.5775,-0.87,1.97,-inf,-inf,-80\n"
+        "3,1200000000,9,2.5775,-0.87,1.97,,-79,-80\n"
+        "4,1300000000,9,2.5775,-0.87,1.97,6.18,-79,-80\n");
+  try {
+    read_anchor_file(p);
+    FAIL() << "a non-finite range must throw";
+  } catch (const io::InputError& e) {
+    EXPECT_EQ(e.file(), p.string());
+    EXPECT_EQ(e.line(), 3u);
+    EXPECT_EQ(e.field(), "field.distanceFromTag");
+    EXPECT_EQ(e.kind(), "non-finite");
+  }
+  io::ReadReport rep;
+  const AnchorRanges a = read_anchor_file(p, {.lenient = true}, &rep);
+  EXPECT_EQ(a.ranges.size(), 2u);
+  EXPECT_EQ(rep.skipped, 2u);
+  EXPECT_EQ(rep.missing_total(), 0u);  // the -inf rssi of the skipped row is not counted
+}
+
+// CRLF line ends and a last row cut short by the recorder (no final newline): the row is
+// dropped and counted as "truncated" even in strict mode; the rows before it are kept.
+TEST(HanyangReader, CrlfAndTruncatedLastRowAreHandledAndCounted) {
+  const fs::path p = temp_dir("crlf_cut") / "A3.csv";
+  write(p,
+        "%time,field.stamp,field.id,field.x,field.y,field.z,field.distanceFromTag,field.rssi,field.rssi_fp\r\n"
+        "1,1000000000,3,2.5775,0.87,1.97,7.30,-79.71,-80.75\r\n"
+        "2,1100000000,3,2.5775,0.87,1.97,7.31,-79.45,\r\n"
+        "3,1200000000,3,2.5775,0.87,1.9");
+  io::ReadReport rep;
+  const AnchorRanges a = read_anchor_file(p, {}, &rep);
+  ASSERT_EQ(a.ranges.size(), 2u);
+  EXPECT_DOUBLE_EQ(*a.ranges[0].fp_dbm, -80.75);  // no '\r' left in the last cell
+  EXPECT_FALSE(a.ranges[1].fp_dbm.has_value());
+  EXPECT_EQ(rep.missing(p.string(), "field.rssi_fp"), 1u);
+  EXPECT_EQ(rep.skipped, 1u);
+  EXPECT_EQ(rep.skipped_by_kind["truncated"], 1u);
+  ASSERT_EQ(rep.first_errors.size(), 1u);
+  EXPECT_NE(rep.first_errors[0].find(p.string() + ":4:"), std::string::npos) << rep.first_errors[0];
+  // The same cut row in the middle of a file (newline-terminated) is an ordinary error.
+  write(p,
+        "%time,field.stamp,field.id,field.x,field.y,field.z,field.distanceFromTag,field.rssi,field.rssi_fp\n"
+        "3,1200000000,3,2.5775,0.87,1.9\n"
+        "1,1000000000,3,2.5775,0.87,1.97,7.30,-79.71,-80.75\n");
+  EXPECT_THROW(read_anchor_file(p), io::InputError);
+}
+
+// heading_degrees (-> yaw_rad) is optional in the truth; x, y, z and the time are required.
+TEST(HanyangReader, TruthHeadingIsOptionalPositionIsRequired) {
+  const fs::path p = temp_dir("truth_nan") / "trajectory.csv";
+  write(p, "timestamp,x,y,z,heading_degrees\n1.7e18,1,2,0,nan\n1.8e18,1,2,0,\n1.9e18,1,2,0,90\n");
+  io::ReadReport rep;
+  const auto tr = read_trajectory(p, {}, &rep);
+  ASSERT_EQ(tr.size(), 3u);
+  EXPECT_FALSE(tr[0].yaw_rad || tr[1].yaw_rad);
+  EXPECT_NEAR(*tr[2].yaw_rad, 1.5707963267948966, 1e-12);
+  EXPECT_EQ(rep.missing(p.string(), "heading_degrees"), 2u);
+  write(p, "timestamp,x,y,z,heading_degrees\n1.7e18,1,nan,0,0\n");
+  EXPECT_THROW(read_trajectory(p), io::InputError);
+}
+
 namespace {
 const char* kStaticHeader =
     "timestamp,Transmission #,Reception #,maxNoise,Distance,Channel,FirstPathAmp1,FirstPathAmp2,"
@@ -219,6 +329,24 @@ TEST(HanyangStatic, CorruptAnchorCellIsAnErrorStrictAndCountedLenient) {
   EXPECT_EQ(f.range_m.size(), 1u);
   EXPECT_EQ(rep.skipped, 1u);
   EXPECT_FALSE(f.los);
+}
+
+// The static files' RSSI(dBm) / RSSI_fp(dBm) are optional like the dynamic files' power.
+TEST(HanyangStatic, NonFinitePowerIsMissingAndCounted) {
+  const fs::path p = temp_dir("static_power") / "LOS" / "height_62.5cm" / "20m.csv";
+  std::string row = static_row(20.1);
+  row.replace(row.find("-79.5,-81.03"), 12, "-inf,");
+  write(p, std::string(kStaticHeader) + static_row(20.0) + row + "Distance Mean,20.05\r\n");
+  io::ReadReport rep;
+  const StaticFile f = read_static_file(p, {}, &rep);
+  ASSERT_EQ(f.range_m.size(), 2u);
+  EXPECT_DOUBLE_EQ(f.range_m[1], 20.1);
+  ASSERT_EQ(f.rssi_dbm.size(), 2u);
+  EXPECT_DOUBLE_EQ(*f.rssi_dbm[0], -79.5);
+  EXPECT_FALSE(f.rssi_dbm[1].has_value());
+  EXPECT_FALSE(f.fp_dbm[1].has_value());
+  EXPECT_EQ(rep.missing(p.string(), "RSSI(dBm)"), 1u);
+  EXPECT_EQ(rep.missing(p.string(), "RSSI_fp(dBm)"), 1u);
 }
 
 TEST(HanyangStatic, RealFileMeanMatchesItsOwnSummaryRow) {

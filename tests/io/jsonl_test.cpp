@@ -125,8 +125,13 @@ INSTANTIATE_TEST_SUITE_P(
                 "must be a number (got \"1.5\")"},
         BadLine{"BoolNumber", R_ R"(,"range_m":true})", "range_m", "wrong-type", "boolean"},
         BadLine{"NaN", R_ R"(,"range_m":NaN})", "range_m", "non-finite", "finite"},
-        BadLine{"Infinity", R_ R"(,"range_m":1,"sigma_m":-Infinity})", "sigma_m", "non-finite",
+        // A required field; an optional one (sigma_m) is read as missing (NonFiniteOptional...).
+        BadLine{"Infinity", R_ R"(,"range_m":-Infinity,"sigma_m":1})", "range_m", "non-finite",
                 "finite"},
+        BadLine{"NullRequired", R_ R"(,"range_m":null})", "range_m", "wrong-type", "null"},
+        BadLine{"NaNInRequiredArray",
+                R"({"type":"imu","t":0,"id":"T","acc_mps2":[1,NaN,2],"gyro_rps":[1,2,3]})",
+                "acc_mps2[1]", "non-finite", "finite"},
         BadLine{"HugeExponent", R_ R"(,"range_m":1e999})", "range_m", "non-finite", "1e999"},
         BadLine{"NegativeRange", R_ R"(,"range_m":-0.3})", "range_m", "out-of-range",
                 "must be >= 0 (got -0.3)"},
@@ -187,6 +192,73 @@ INSTANTIATE_TEST_SUITE_P(
                 "anchor_b", "inconsistent", "differ"}),
     [](const auto& info) { return std::string(info.param.name); });
 #undef R_
+
+// Issue 22 part 2: what a device log in JSON lines carries for a power reading that is not a
+// number. Python's json.dumps writes the bare tokens NaN / -Infinity / Infinity (which strict
+// JSON and nlohmann reject), JavaScript and nlohmann write null, some loggers a string "-inf"
+// or "". For an optional field each is read as missing and counted per file and field; the
+// record is kept. Before the fix the first line threw "rssi_dbm: must be finite".
+TEST(Jsonl, NonFiniteNullOrEmptyOptionalIsMissingAndCounted) {
+  std::stringstream ss;
+  ss << R"({"type":"range","t":0,"tag":"T","anchor":"A","range_m":1,"rssi_dbm":-Infinity,"fp_dbm":NaN})" << '\n'
+     << R"({"type":"range","t":1,"tag":"T","anchor":"A","range_m":2,"rssi_dbm":null,"fp_dbm":"-inf"})" << '\n'
+     << R"({"type":"range","t":2,"tag":"T","anchor":"A","range_m":3,"rssi_dbm":"","sigma_m":Infinity})" << '\n'
+     << R"({"type":"range","t":3,"tag":"T","anchor":"A","range_m":4,"rssi_dbm":-80.5,"fp_dbm":"nan"})" << '\n'
+     << R"({"type":"position","t":4,"id":"T","x":0,"y":0,"z":0,"cov":[1,0,0,1,0,1],"status":"ok","n_used":3,"pdop":NaN})" << '\n'
+     << R"({"type":"rx","t":5,"rx":"T","tx":"A","seq":1,"tx_ticks":1,"rx_ticks":2,"rssi_dbm":-Infinity,"m_tx":7})" << '\n'
+     << R"({"type":"truth","t":6,"id":"T","x":0,"y":0,"z":0,"yaw_rad":null})" << '\n';
+  ReadReport rep;
+  const auto recs = read_jsonl(ss, "dev.jsonl", {}, &rep);  // strict: nothing to stop on
+  ASSERT_EQ(recs.size(), 7u);
+  for (int i = 0; i < 4; ++i) {
+    const auto& r = std::get<RangeRecord>(recs[static_cast<std::size_t>(i)]);
+    EXPECT_EQ(r.range_m, i + 1);
+    EXPECT_EQ(r.rssi_dbm.has_value(), i == 3);
+    EXPECT_FALSE(r.fp_dbm.has_value());
+  }
+  EXPECT_FALSE(std::get<RangeRecord>(recs[2]).sigma_m.has_value());
+  EXPECT_FALSE(std::get<PositionRecord>(recs[4]).pdop.has_value());
+  const auto& rx = std::get<RxRecord>(recs[5]);
+  EXPECT_EQ(rx.payload.count("rssi_dbm"), 0u);
+  EXPECT_EQ(rx.payload.at("m_tx"), 7);
+  EXPECT_EQ(rep.missing("dev.jsonl", "rssi_dbm"), 4u);  // -Infinity, null, "", and the rx payload
+  EXPECT_EQ(rep.missing("dev.jsonl", "fp_dbm"), 3u);
+  EXPECT_EQ(rep.missing("dev.jsonl", "sigma_m"), 1u);
+  EXPECT_EQ(rep.missing("dev.jsonl", "pdop"), 1u);
+  EXPECT_EQ(rep.missing("dev.jsonl", "yaw_rad"), 1u);
+  EXPECT_EQ(rep.missing_total(), 10u);
+  EXPECT_EQ(rep.summary(),
+            "read 7 lines: 7 records, 0 skipped; optional values read as missing: 3 fp_dbm, "
+            "1 pdop, 4 rssi_dbm, 1 sigma_m, 1 yaw_rad in dev.jsonl");
+  // Other strings stay errors, and a string in a required field is a type error.
+  EXPECT_THROW(parse_jsonl_line(
+                   R"({"type":"range","t":0,"tag":"T","anchor":"A","range_m":1,"rssi_dbm":"low"})", "f", 1),
+               InputError);
+  // A token that only looks like one inside a string is left alone.
+  const auto ok = parse_jsonl_line(R"({"type":"range","t":0,"tag":"NaN","anchor":"-Infinity","range_m":1})", "f", 1);
+  EXPECT_EQ(std::get<RangeRecord>(ok).anchor, "-Infinity");
+}
+
+// A last line cut short by the logger (no final newline, the object not closed) is dropped and
+// counted as "truncated", strict too; CRLF line ends are read as LF.
+TEST(Jsonl, TruncatedLastLineIsDroppedAndCountedCrlfRead) {
+  std::stringstream ss;
+  ss << R"({"type":"range","t":0,"tag":"T","anchor":"A","range_m":1})" << "\r\n"
+     << R"({"type":"range","t":1,"tag":"T","anchor":"A","range_m":2})" << "\r\n"
+     << R"({"type":"range","t":2,"tag":"T","anchor":"A","ran)";
+  ReadReport rep;
+  const auto recs = read_jsonl(ss, "cut.jsonl", {}, &rep);
+  ASSERT_EQ(recs.size(), 2u);
+  EXPECT_EQ(rep.skipped, 1u);
+  EXPECT_EQ(rep.skipped_by_kind["truncated"], 1u);
+  ASSERT_EQ(rep.first_errors.size(), 1u);
+  EXPECT_EQ(rep.first_errors[0].rfind("cut.jsonl:3: ", 0), 0u) << rep.first_errors[0];
+  // A complete but bad last line is an ordinary error.
+  std::stringstream bad;
+  bad << R"({"type":"range","t":0,"tag":"T","anchor":"A","range_m":1})" << '\n'
+      << R"({"type":"range","t":2,"tag":"T","anchor":"A","range_m":-1})";
+  EXPECT_THROW(read_jsonl(bad, "bad.jsonl"), InputError);
+}
 
 TEST(Jsonl, MessageFormatMatchesTheDesignExample) {
   try {

@@ -51,7 +51,7 @@ TEST(MiluvReader, ReadsThePassiveFileOfOneRobot) {
   EXPECT_EQ(rows[0].listener, 20);
   EXPECT_EQ(rows[0].initiator, 11);
   EXPECT_EQ(rows[0].responder, 2);
-  EXPECT_NEAR(rows[0].range_ir_m, 4.70151979958137, 1e-12);
+  EXPECT_NEAR(*rows[0].range_ir_m, 4.70151979958137, 1e-12);
 }
 
 TEST(MiluvReader, ReadsTheExperimentAndItsConfiguration) {
@@ -72,7 +72,7 @@ TEST(MiluvReader, ReadsTheExperimentAndItsConfiguration) {
     const auto a = node_position(e, r.initiator, r.t_exchange_s),
                b = node_position(e, r.responder, r.t_exchange_s);
     if (!a || !b) continue;
-    EXPECT_NEAR((*a - *b).norm(), r.gt_range_ir_m, 1e-4) << r.file << ":" << r.line;
+    EXPECT_NEAR((*a - *b).norm(), *r.gt_range_ir_m, 1e-4) << r.file << ":" << r.line;
     ++checked;
   }
   EXPECT_GT(checked, 500);
@@ -153,14 +153,14 @@ TEST(MiluvRanges, ReadsEveryRobotAndDropsTheSecondCopyOfAnExchange) {
   EXPECT_EQ(first[0].initiator, 11);
   EXPECT_EQ(first[0].responder, 2);
   EXPECT_NEAR(first[0].range_m, 4.70151979958137, 1e-12);
-  EXPECT_NEAR(first[0].gt_range_m, 4.757016391751552, 1e-12);
-  EXPECT_NEAR(first[0].std_m, 0.1931097675351352, 1e-12);
+  EXPECT_NEAR(*first[0].gt_range_m, 4.757016391751552, 1e-12);
+  EXPECT_NEAR(*first[0].std_m, 0.1931097675351352, 1e-12);
   EXPECT_NEAR(first[0].t_s, 0.7092134952545166, 1e-12);
   EXPECT_NEAR(first[0].stamps.rx3_ns, 58166397.082762174, 1e-6);
   std::set<std::tuple<int, int, double, double>> keys;
   for (const RangeRow& r : e.ranges) {
     EXPECT_TRUE(keys.emplace(r.initiator, r.responder, r.stamps.tx1_ns, r.stamps.rx2_ns).second);
-    EXPECT_NEAR(r.bias_m, r.range_m - r.gt_range_m, 1e-9) << r.file << ":" << r.line;
+    EXPECT_NEAR(*r.bias_m, r.range_m - *r.gt_range_m, 1e-9) << r.file << ":" << r.line;
   }
   EXPECT_TRUE(std::is_sorted(e.ranges.begin(), e.ranges.end(),
                              [](const RangeRow& a, const RangeRow& b) { return a.t_s < b.t_s; }));
@@ -275,7 +275,7 @@ TEST(MiluvRanges, MalformedRowsNameFileLineAndColumn) {
   ASSERT_EQ(rows.size(), 1u);
   EXPECT_EQ(rows[0].robot, "ifo001");
   EXPECT_NEAR(rows[0].t_s, 0.71, 1e-12);  // after the quoted cell: not shifted
-  EXPECT_NEAR(rows[0].std_m, 0.19, 1e-12);
+  EXPECT_NEAR(*rows[0].std_m, 0.19, 1e-12);
   EXPECT_EQ(rep.skipped, 5u);
   EXPECT_EQ(rep.skipped_by_kind["inconsistent"], 1u);   // from_id == to_id (line 4)
   EXPECT_EQ(rep.skipped_by_kind["malformed"], 2u);      // tx2 (line 3), the open quote (line 5)
@@ -295,6 +295,80 @@ TEST(MiluvRanges, MalformedRowsNameFileLineAndColumn) {
     EXPECT_EQ(e.kind(), "missing-field");
   }
   fs::remove(q);
+}
+
+// Issue 22 part 2: first-path power, the devkit's std, bias, raw range, skews and the mocap
+// truth of uwb_range.csv are optional (no pipeline needs them); a non-finite or empty one is
+// read as missing and counted per file and column, and the row is kept. Before the fix the
+// first row threw "fpp1: must be finite".
+TEST(MiluvRanges, NonFiniteOrEmptyOptionalCellsAreMissingAndCounted) {
+  const fs::path p = write_file(
+      "uwbkit_miluv_range_power.csv",
+      std::string(kRangeHeader) +
+          "4.70,11,2,100,200,300,400,500,600,-inf,,nan,5,inf,-nan,\"(11, 2)\",,-inf,0.71\n"
+          "4.71,11,2,100,200,300,400,500,600,-86,-87,-6,5,4.75,-0.04,\"(11, 2)\",4.8,0.19,0.81\n"
+          "inf,11,2,100,200,300,400,500,600,-86,-87,-6,5,4.75,-0.04,\"(11, 2)\",4.8,0.19,0.91\n");
+  try {
+    read_ranges(p);
+    FAIL() << "a non-finite range must throw";
+  } catch (const uwb::io::InputError& e) {
+    EXPECT_EQ(e.line(), 4u);
+    EXPECT_EQ(e.field(), "range");
+    EXPECT_EQ(e.kind(), "non-finite");
+  }
+  uwb::io::ReadReport rep;
+  const auto rows = read_ranges(p, "ifo001", uwb::io::ReadOptions{.lenient = true}, &rep);
+  ASSERT_EQ(rows.size(), 2u);
+  const RangeRow& r = rows[0];
+  EXPECT_NEAR(r.range_m, 4.70, 1e-12);
+  EXPECT_NEAR(r.t_s, 0.71, 1e-12);
+  EXPECT_FALSE(r.fpp1_dbm || r.fpp2_dbm || r.skew1_ppm || r.gt_range_m || r.bias_m ||
+               r.range_raw_m || r.std_m);
+  EXPECT_NEAR(*r.skew2_ppm, 5, 1e-12);
+  EXPECT_NEAR(*rows[1].fpp2_dbm, -87, 1e-12);
+  EXPECT_NEAR(*rows[1].gt_range_m, 4.75, 1e-12);
+  for (const char* c : {"fpp1", "fpp2", "skew1", "gt_range", "bias", "range_raw", "std"})
+    EXPECT_EQ(rep.missing(p.string(), c), 1u) << c;
+  EXPECT_EQ(rep.missing_total(), 7u);
+  EXPECT_EQ(rep.skipped, 1u);
+  fs::remove(p);
+}
+
+// The passive file: first-path power, the exchange's own range and its truth are optional;
+// the stamps, ids, times and CFO readings are required.
+TEST(MiluvReader, PassivePowerAndTruthNonFiniteAreMissing) {
+  const fs::path p = write_file(
+      "uwbkit_miluv_passive_power.csv",
+      std::string(kHeader) +
+          "20,11,2,1,2,3,-inf,nan,,0,0,0,0,0,0.5,1,2,3,4,5,6,nan,,0.5\n"
+          "20,11,2,1,2,3,-80,-81,-82,0,0,0,0,0,0.6,1,2,3,4,5,6,4.7,4.71,0.6\n"
+          "20,11,2,1,2,3,-80,-81,-82,0,-inf,0,0,0,0.7,1,2,3,4,5,6,4.7,4.71,0.7\n");
+  uwb::io::ReadReport rep;
+  const auto rows = read_passive(p, uwb::io::ReadOptions{.lenient = true}, &rep);
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_FALSE(rows[0].fpp1_dbm || rows[0].fpp2_dbm || rows[0].fpp3_dbm || rows[0].range_ir_m ||
+               rows[0].gt_range_ir_m);
+  EXPECT_NEAR(*rows[1].fpp3_dbm, -82, 1e-12);
+  EXPECT_NEAR(*rows[1].gt_range_ir_m, 4.71, 1e-12);
+  EXPECT_EQ(rep.missing_total(), 5u);
+  EXPECT_EQ(rep.skipped, 1u);  // skew2 (a CFO reading) is required
+  EXPECT_EQ(rep.skipped_by_kind["non-finite"], 1u);
+  fs::remove(p);
+}
+
+// A truncated last row (no final newline) of a MILUV file is dropped and counted, strict too;
+// read_experiment's report sums the per-file counts.
+TEST(MiluvReader, TruncatedLastRowIsDroppedAndCounted) {
+  const fs::path p = write_file("uwbkit_miluv_passive_cut.csv",
+                                std::string(kHeader) +
+                                    "20,11,2,1,2,3,-80,-81,-82,0,0,0,0,0,0.6,1,2,3,4,5,6,4.7,4.71,0.6\r\n"
+                                    "20,11,2,1,2,3,-80,-81,-82,0,0,0,0,0,0.7,1,2,3,4");
+  uwb::io::ReadReport rep;
+  const auto rows = read_passive(p, {}, &rep);
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_EQ(rep.skipped_by_kind["truncated"], 1u);
+  EXPECT_NE(rep.summary().find("1 truncated"), std::string::npos) << rep.summary();
+  fs::remove(p);
 }
 
 TEST(MiluvMatrices, OptionsValidateNamesTheField) {
@@ -383,8 +457,8 @@ TEST(MiluvMatrices, SymmetricConsistentAndTruthReproducesGtRange) {
     const int a = one.index_of(r.initiator), b = one.index_of(r.responder);
     ASSERT_TRUE(ep.mask(a, b));
     ASSERT_TRUE(ep.truth_valid(a) && ep.truth_valid(b)) << r.file << ":" << r.line;
-    EXPECT_NEAR(ep.truth_m(a, b), r.gt_range_m, 1e-3) << r.file << ":" << r.line;
-    worst = std::max(worst, std::abs(ep.truth_m(a, b) - r.gt_range_m));
+    EXPECT_NEAR(ep.truth_m(a, b), *r.gt_range_m, 1e-3) << r.file << ":" << r.line;
+    worst = std::max(worst, std::abs(ep.truth_m(a, b) - *r.gt_range_m));
     ++checked;
   }
   EXPECT_EQ(checked, 317);

@@ -21,6 +21,15 @@
 /// Times are seconds (double) since the Unix epoch as in the files; a double keeps 0.24 us at
 /// that magnitude, far below the 0.1 s ranging period. Every malformed cell throws InputError
 /// naming file, 1-based line, column name and rule (or, lenient, is counted in a ReadReport).
+///
+/// Required and optional columns (docs/formats.md, "Dataset readers"): the power readings
+/// (`field.rssi`, `field.rssi_fp`; static `RSSI(dBm)`, `RSSI_fp(dBm)`) and the truth's
+/// `heading_degrees` are optional: an empty or non-finite cell (`-inf`, `nan`, `inf`, as the
+/// devices log when a frame's power register reads zero) is read as std::nullopt and counted in
+/// ReadReport::missing_optional per file and column; the row is kept. Every other column a
+/// reader uses is required. CRLF line ends are read as LF; a last row cut short (no final
+/// newline) is skipped and counted as kind "truncated", in strict mode too. The readers add to
+/// the ReadReport they are given (one report describes a whole case).
 #pragma once
 
 #include <filesystem>
@@ -42,7 +51,7 @@ inline constexpr const char* kTagId = "tag";
 /// One anchor file: the anchor (id "A<field.id>", position from the file) and its ranges.
 struct AnchorRanges {
   Anchor anchor;
-  std::vector<RangeRecord> ranges;  ///< file order; rssi_dbm / fp_dbm from field.rssi(_fp)
+  std::vector<RangeRecord> ranges;  ///< file order; rssi_dbm / fp_dbm from field.rssi(_fp), optional
 };
 
 /// Reads one `A<n>.csv`. Throws InputError for a malformed row, a missing column, a non-finite
@@ -50,7 +59,7 @@ struct AnchorRanges {
 AnchorRanges read_anchor_file(const std::filesystem::path& path, const ReadOptions& opts = {},
                               ReadReport* report = nullptr);
 
-/// Reads `trajectory.csv` (truth, id kTagId, yaw_rad from heading_degrees).
+/// Reads `trajectory.csv` (truth, id kTagId, yaw_rad from heading_degrees, which is optional).
 std::vector<TruthRecord> read_trajectory(const std::filesystem::path& path,
                                          const ReadOptions& opts = {},
                                          ReadReport* report = nullptr);
@@ -140,7 +149,7 @@ struct StaticFile {
   double true_distance_m = 0;  ///< from `<d>m.csv`
   std::vector<double> t;       ///< timestamp [s]
   std::vector<double> range_m; ///< `Distance` [m]
-  std::vector<double> rssi_dbm, fp_dbm;
+  std::vector<std::optional<double>> rssi_dbm, fp_dbm;  ///< per row; empty where not finite
   bool had_summary = false;    ///< the summary rows were reached (absent in truncated files)
   std::optional<double> summary_mean_m, summary_std_m;  ///< `Distance Mean/Std` rows
 };

@@ -15,10 +15,17 @@
 
 namespace uwb::io {
 
-/// Parses one line; throws InputError naming `file`, `line_no` and the field.
-Record parse_jsonl_line(std::string_view text, std::string_view file, std::size_t line_no);
+/// Parses one line; throws InputError naming `file`, `line_no` and the field. An optional number
+/// given as null, "", a non-finite string ("nan", "-inf", "Infinity", any case) or a bare NaN /
+/// Infinity / -Infinity token (not JSON, but what Python's json.dumps writes) is read as absent;
+/// its field name is appended to `missing_optional` when given. For a required field each is an
+/// error (docs/formats.md, "Optional values that are not numbers").
+Record parse_jsonl_line(std::string_view text, std::string_view file, std::size_t line_no,
+                        std::vector<std::string>* missing_optional = nullptr);
 
-/// Parses a whole stream. An input with no record at all is an InputError (line 0).
+/// Parses a whole stream. An input with no record at all is an InputError (line 0). Optional
+/// values read as missing are counted in ReadReport::missing_optional; a last line without its
+/// newline whose object is not closed is skipped and counted as kind "truncated" (strict too).
 std::vector<Record> read_jsonl(std::istream& in, std::string_view file,
                                const ReadOptions& opts = {}, ReadReport* report = nullptr);
 

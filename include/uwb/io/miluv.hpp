@@ -98,16 +98,20 @@ struct RangeRow {
   int responder = 0;     ///< `to_id` (R)
   DsTwrStamps stamps;    ///< `tx1 rx1 tx2 rx2 tx3 rx3` [ns]
   double range_m = 0;    ///< `range`: calibrated DS-TWR range
-  double gt_range_m = 0; ///< `gt_range`: mocap truth between the two antennas
-  double bias_m = 0;     ///< `bias` = range - gt_range
-  double range_raw_m = 0;///< `range_raw`: from the uncalibrated stamps
-  double std_m = 0;      ///< `std`: the devkit's standard deviation of the range
-  double fpp1_dbm = 0, fpp2_dbm = 0;  ///< first-path power
-  double skew1_ppm = 0, skew2_ppm = 0;
+  // Optional (no pipeline needs them): empty or non-finite cells are read as missing, counted.
+  std::optional<double> gt_range_m;   ///< `gt_range`: mocap truth between the two antennas
+  std::optional<double> bias_m;       ///< `bias` = range - gt_range
+  std::optional<double> range_raw_m;  ///< `range_raw`: from the uncalibrated stamps
+  std::optional<double> std_m;        ///< `std`: the devkit's standard deviation of the range
+  std::optional<double> fpp1_dbm, fpp2_dbm;  ///< first-path power
+  std::optional<double> skew1_ppm, skew2_ppm;
 };
 
 /// Reads one uwb_range.csv (`robot` names the folder in the rows). Ids must be non-negative
-/// integers and differ, every used cell finite; quoted cells ("(11, 2)") may hold commas.
+/// integers and differ; `timestamp`, `range` and the six stamps are required (finite);
+/// `gt_range bias range_raw std fpp1 fpp2 skew1 skew2` are optional (an empty or non-finite
+/// cell is std::nullopt, counted in ReadReport::missing_optional). Quoted cells ("(11, 2)") may
+/// hold commas. A last row cut short (no final newline) is skipped, kind "truncated".
 std::vector<RangeRow> read_ranges(const std::filesystem::path& path, const std::string& robot = {},
                                   const ReadOptions& opts = {}, ReadReport* report = nullptr);
 
@@ -129,12 +133,17 @@ struct PassiveRow {
   double cfo1_ppm = 0, cfo2_ppm = 0, cfo3_ppm = 0;  ///< `skew1..3`: P's CFO on msgs 1-3
   double cfo_r1_ppm = 0;       ///< `skew1_n`: R's CFO on msg 1
   double cfo_i2_ppm = 0;       ///< `skew2_n`: I's CFO on msg 2
-  double fpp1_dbm = 0, fpp2_dbm = 0, fpp3_dbm = 0;  ///< P's first-path power on msgs 1-3
-  double range_ir_m = 0;       ///< `range_n`: the exchange's calibrated DS-TWR range
-  double gt_range_ir_m = 0;    ///< `gt_range_n`
+  // Optional (no pipeline needs them): empty or non-finite cells are read as missing, counted.
+  std::optional<double> fpp1_dbm, fpp2_dbm, fpp3_dbm;  ///< P's first-path power on msgs 1-3
+  std::optional<double> range_ir_m;     ///< `range_n`: the exchange's calibrated DS-TWR range
+  std::optional<double> gt_range_ir_m;  ///< `gt_range_n`
 };
 
-/// Reads one uwb_passive.csv. Ids must be non-negative integers, every used cell finite.
+/// Reads one uwb_passive.csv. Ids must be non-negative integers; the times, the nine stamps and
+/// the CFO readings (`skew1..3`, `skew1_n`, `skew2_n`: `miluv passive --skew cfo` uses them)
+/// are required (finite); `fpp1..3`, `range_n`, `gt_range_n` are optional (empty or non-finite:
+/// std::nullopt, counted in ReadReport::missing_optional). A last row cut short is skipped,
+/// kind "truncated".
 std::vector<PassiveRow> read_passive(const std::filesystem::path& path,
                                      const ReadOptions& opts = {}, ReadReport* report = nullptr);
 
