@@ -61,6 +61,7 @@ int run_calibrate(const CalibrateArgs& a) {
   if (!(a.trim >= 0 && a.trim < 0.25)) throw std::invalid_argument("--trim: must be in [0, 0.25)");
   uwb::io::ReadReport report;
   const std::vector<uwb::Record> records = read_records(a.records, a.lenient, report);
+  std::fprintf(stderr, "calibrate: %s\n", report.summary().c_str());
   std::map<std::string, TruthTrack> truth;
   std::vector<const uwb::RangeRecord*> ranges;
   std::set<std::string> tags;

@@ -68,6 +68,7 @@ struct EvalArgs {
   std::vector<std::string> cases;
   std::string estimates;
   bool check = false;
+  bool lenient = false;
 };
 
 int run_eval(const EvalArgs& a) {
@@ -75,7 +76,9 @@ int run_eval(const EvalArgs& a) {
   std::printf("%-22s %-6s %6s %10s %10s %10s %10s\n", "case", "est", "n", "rmse_2d", "published",
               "rmse_3d+1", "published");
   for (const std::string& dir : a.cases) {
-    const hy::DynamicCase c = hy::read_dynamic_case(dir);
+    uwb::io::ReadReport report;
+    const hy::DynamicCase c = hy::read_dynamic_case(dir, {}, {.lenient = a.lenient}, &report);
+    std::fprintf(stderr, "  %s: %s\n", case_name(dir).c_str(), report.summary().c_str());
     hy::PublishedRmse pub;
     if (fs::exists(fs::path(dir) / "RMSD_results.txt"))
       pub = hy::read_rmsd_results(fs::path(dir) / "RMSD_results.txt");
@@ -117,6 +120,7 @@ struct RunArgs {
   bool track = false;                       ///< the fixes through filter::FixTracker
   uwb::filter::FixTrackerOptions track_opts;
   bool check_eskf = false;                  ///< --check against the published ESKF instead of LS
+  bool lenient = false;                     ///< skip and count bad rows instead of stopping
 };
 
 // The fixes through the constant-velocity tracker (filter::FixTracker, 2-D or 3-D as solved):
@@ -204,7 +208,9 @@ int run_run(RunArgs a) {
     out << "timestamp,x,y,z\n";
   }
   for (const std::string& dir : a.cases) {
-    const hy::DynamicCase c = hy::read_dynamic_case(dir);
+    uwb::io::ReadReport report;
+    const hy::DynamicCase c = hy::read_dynamic_case(dir, {}, {.lenient = a.lenient}, &report);
+    std::fprintf(stderr, "  %s: %s\n", case_name(dir).c_str(), report.summary().c_str());
     uwb::solve::EpochOptions eo;
     eo.window_s = a.window;
     eo.latest_per_anchor = true;
@@ -375,6 +381,7 @@ const Command kHanyang{
       e->add_option("--estimates", eval->estimates, "score this timestamp,x,y,z file instead")
           ->check(CLI::ExistingFile);
       e->add_flag("--check", eval->check, "exit 1 unless every figure is within 1 mm");
+      e->add_flag("--lenient", eval->lenient, "skip and count malformed rows instead of stopping");
       e->callback([eval, &exit_code] { exit_code = run_eval(*eval); });
 
       auto run = std::make_shared<RunArgs>();
@@ -404,6 +411,7 @@ const Command kHanyang{
       r->add_option("--out", run->out, "write the fixes as timestamp(ns),x,y,z");
       r->add_option("--errors", run->errors, "write per-fix errors and PDoP (CSV)");
       r->add_flag("--check", run->check, "exit 1 unless rmse_2d < published LS on every case");
+      r->add_flag("--lenient", run->lenient, "skip and count malformed rows instead of stopping");
       r->callback([run, &exit_code] { exit_code = run_run(*run); });
 
       auto fit = std::make_shared<FitArgs>();

@@ -159,7 +159,7 @@ int run_passive(const PassiveArgs& a) {
     if (!truth) ++no_truth;
     const double pred = truth ? (*pp - *pr).norm() - (*pp - *pi).norm() : NAN;
     if (m.status == PassiveTdoaStatus::kOk) {
-      range_diff.push_back(m.range_ir_m - r.range_ir_m);
+      if (r.range_ir_m) range_diff.push_back(m.range_ir_m - *r.range_ir_m);
       skew_pr_diff.push_back((m.k_pr_stamps - 1) * 1e6 - cfo.p_over_r_ppm);
       skew_ir_diff.push_back((m.k_ir_stamps - 1) * 1e6 - cfo.i_over_r_ppm);
     }
@@ -168,12 +168,14 @@ int run_passive(const PassiveArgs& a) {
         if (m.status == PassiveTdoaStatus::kOk) err[g].push_back(m.ddiff_m - pred);
         else ++gated[g];
       }
-    if (out)
+    if (out) {
       out << std::setprecision(10) << r.t_exchange_s << ',' << r.listener << ',' << r.initiator << ','
           << r.responder << ',' << uwb::sync::to_string(m.status) << ',' << std::setprecision(6)
-          << m.ddiff_m << ',' << pred << ',' << m.ddiff_m - pred << ',' << m.range_ir_m << ','
-          << r.range_ir_m << ',' << (m.k_pr_stamps - 1) * 1e6 << ',' << cfo.p_over_r_ppm << ','
+          << m.ddiff_m << ',' << pred << ',' << m.ddiff_m - pred << ',' << m.range_ir_m << ',';
+      if (r.range_ir_m) out << *r.range_ir_m;  // empty cell: not in the file
+      out << ',' << (m.k_pr_stamps - 1) * 1e6 << ',' << cfo.p_over_r_ppm << ','
           << (m.k_ir_stamps - 1) * 1e6 << ',' << cfo.i_over_r_ppm << '\n';
+    }
   }
 
   std::printf("experiment %s (constellation %s): %zu passive measurements (%zu duplicate rows "
@@ -396,7 +398,7 @@ int run_ranges(const RangesArgs& a) {
       continue;
     }
     const double truth = (*pa - *pb).norm();
-    gt_dev_max = std::max(gt_dev_max, std::abs(truth - r.gt_range_m));
+    if (r.gt_range_m) gt_dev_max = std::max(gt_dev_max, std::abs(truth - *r.gt_range_m));
     err[link_class(e, r.initiator, r.responder)].push_back(r.range_m - truth);
     err_all.push_back(r.range_m - truth);
   }
@@ -614,6 +616,7 @@ int run_relative(const RelativeArgs& a) {
   else cfg = fs::path(a.data) / "devkit" / "config";
   uwb::io::ReadReport report;
   const mv::Experiment e = mv::read_experiment(dir, cfg, {.lenient = a.lenient}, &report);
+  std::fprintf(stderr, "miluv relative: %s\n", report.summary().c_str());
   mv::MatrixOptions mo;
   mo.epoch_s = a.epoch_s;
   const mv::DistanceMatrices dm = mv::build_distance_matrices(e, mo);
