@@ -239,6 +239,27 @@ TEST(Jsonl, NonFiniteNullOrEmptyOptionalIsMissingAndCounted) {
   EXPECT_EQ(std::get<RangeRecord>(ok).anchor, "-Infinity");
 }
 
+// The optional integers and arrays (docs/formats.md): null or a bare NaN token is missing and
+// counted; a string in an integer or a non-finite array element stays an error.
+TEST(Jsonl, OptionalIntegersAndArraysNullIsMissingElementsStayStrict) {
+  std::vector<std::string> missing;
+  const auto c = parse_jsonl_line(
+      R"({"type":"cir","t":0,"tx":"A","rx":"T","fp_index":1,"mag":[1,2],"rxpacc":NaN})", "f", 1,
+      &missing);
+  EXPECT_FALSE(std::get<CirRecord>(c).rxpacc.has_value());
+  const auto m = parse_jsonl_line(
+      R"({"type":"imu","t":0,"id":"T","acc_mps2":[1,2,3],"gyro_rps":[1,2,3],"mag_ut":null})", "f", 1,
+      &missing);
+  EXPECT_FALSE(std::get<ImuRecord>(m).mag_ut.has_value());
+  EXPECT_EQ(missing, (std::vector<std::string>{"rxpacc", "mag_ut"}));
+  EXPECT_THROW(parse_jsonl_line(
+                   R"({"type":"cir","t":0,"tx":"A","rx":"T","fp_index":1,"mag":[1],"rxpacc":"nan"})", "f", 1),
+               InputError);
+  EXPECT_THROW(parse_jsonl_line(
+                   R"({"type":"imu","t":0,"id":"T","acc_mps2":[1,2,3],"gyro_rps":[1,2,3],"mag_ut":[1,NaN,2]})", "f", 1),
+               InputError);
+}
+
 // A last line cut short by the logger (no final newline, the object not closed) is dropped and
 // counted as "truncated", strict too; CRLF line ends are read as LF.
 TEST(Jsonl, TruncatedLastLineIsDroppedAndCountedCrlfRead) {
