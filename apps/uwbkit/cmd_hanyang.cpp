@@ -1,7 +1,10 @@
 // `uwbkit hanyang eval|run|fit`: the Hanyang outdoor dataset (docs/hanyang.md, docs/validation.md).
 //   eval: the authors' protocol on their LS.csv / ESKF.csv (or on any estimate file of the
 //         same `timestamp,x,y,z` form) against RMSD_results.txt;
-//   run:  our ranges-only pipeline (epochs -> RangeTracker -> track_error) on dynamic cases;
+//   run:  our ranges-only pipelines on dynamic cases: by default filter::RangeTrack (one
+//         constant-velocity EKF update per range), or per-epoch fixes (solve::RangeTracker,
+//         optionally through filter::FixTracker); scored on our own estimates and held at the
+//         authors' LS instants (track_error.hpp), with the 2-D NEES of our covariances;
 //   fit:  affine range bias and sigma versus distance from the static measurements.
 #include <algorithm>
 #include <cmath>
@@ -19,6 +22,7 @@
 
 #include "command.hpp"
 #include "uwb/filter/fix_tracker.hpp"
+#include "uwb/filter/range_track.hpp"
 #include "uwb/io/hanyang.hpp"
 #include "uwb/model/channel_defaults.hpp"
 #include "uwb/solve/epochs.hpp"
@@ -54,6 +58,18 @@ Scored score(const hy::DynamicCase& c, const std::vector<uwb::PositionRecord>& e
   s.in_window = in.size();
   s.err = uwb::solve::track_error(hy::protocol_truth(c.truth, *w), in, o);
   return s;
+}
+
+/// The held score (issue 22 part 4): at each of the authors' LS timestamps inside the protocol
+/// window, the latest estimate of `est` at or before it (solve::held_track_error).
+uwb::solve::HeldTrackError score_held(const hy::DynamicCase& c, std::vector<uwb::PositionRecord> est) {
+  const auto w = *hy::protocol_window(c.truth, c.trajectory);
+  std::stable_sort(est.begin(), est.end(), [](const auto& a, const auto& b) { return a.t < b.t; });
+  std::vector<double> instants;
+  for (const auto& p : hy::in_window(c.ls, w)) instants.push_back(p.t);
+  TrackErrorOptions o;
+  o.truth_z_offset_m = kAuthorsTruthZOffset_m;
+  return uwb::solve::held_track_error(hy::protocol_truth(c.truth, w), est, instants, o, hy::kLongHold_s);
 }
 
 std::string case_name(const fs::path& dir) {
@@ -107,6 +123,11 @@ int run_eval(const EvalArgs& a) {
 
 struct RunArgs {
   std::vector<std::string> cases;
+  std::string pipeline = "ekf";             ///< ekf (filter::RangeTrack) or epochs (RangeTracker)
+  double range_sigma = hy::kWalkingRangeSigma_m;
+  double range_delay = hy::kRangeAverageDelay_s;
+  double q = hy::kWalkingAccelDensity_m2ps3;
+  bool check_nees = false;
   std::string solver = "gn", channel = "los", out, errors;
   int dim = 2;
   double height = hy::kTagAntennaHeight_m;
@@ -163,6 +184,12 @@ uwb::solve::TrackerSolver parse_solver(const std::string& s) {
 }
 
 int run_run(RunArgs a) {
+  // --gated, --track, --sliding and the gate options are variants of the per-epoch pipeline.
+  const bool epoch_flags = a.gated || a.track || a.sliding || a.range_gate > 0 || a.position_gate > 0;
+  if (epoch_flags && a.pipeline == "ekf") a.pipeline = "epochs";
+  if (a.pipeline != "ekf" && a.pipeline != "epochs")
+    throw std::invalid_argument("--pipeline: must be ekf or epochs (got '" + a.pipeline + "')");
+  const bool ekf = a.pipeline == "ekf";
   if (a.gated) {
     if (a.range_gate == 0) a.range_gate = hy::kRangeJumpGate_m;
     if (a.position_gate == 0) a.position_gate = hy::kPositionJumpGate_m;
@@ -187,10 +214,22 @@ int run_run(RunArgs a) {
   if (std::string e = t.validate(); !e.empty()) throw std::invalid_argument(e);
   if (a.track)
     if (std::string e = a.track_opts.validate(); !e.empty()) throw std::invalid_argument("--track-q: " + e);
+  uwb::filter::RangeTrackOptions ro;
+  ro.solve = t.solve;
+  ro.bias = t.bias;
+  ro.range_sigma_m = a.range_sigma;
+  ro.range_delay_s = a.range_delay;
+  ro.q_m2ps3 = a.q;
+  ro.start_window_s = a.window;
+  if (ekf)
+    if (std::string e = ro.validate(); !e.empty()) throw std::invalid_argument(e);
 
-  std::printf("%-22s %6s %6s %8s %8s %8s %8s %9s %9s %8s %8s\n", "case", "n", "avail", "rmse_2d",
-              "median", "p95", "max", "pdop_med", "pdop_max", "LS", "ESKF");
-  bool ok = true;
+  std::printf("pipeline: %s\n", ekf ? "ekf (filter::RangeTrack: one constant-velocity update per range)"
+                                    : "epochs (solve::RangeTracker per epoch)");
+  std::printf("%-22s %6s %6s %8s %8s %8s | %8s %5s %6s | %6s %6s | %8s %8s %8s\n", "case", "n",
+              "avail", "rmse_2d", "p95", "max", "held_2d", "miss", ">0.5s", "nees", ">99.7", "LS",
+              "ESKF", "ESKF@LS");
+  bool ok = true, nees_ok = true;
   std::ofstream errors;
   if (!a.errors.empty()) {
     errors.open(a.errors);
@@ -205,35 +244,67 @@ int run_run(RunArgs a) {
   }
   for (const std::string& dir : a.cases) {
     const hy::DynamicCase c = hy::read_dynamic_case(dir);
-    uwb::solve::EpochOptions eo;
-    eo.window_s = a.window;
-    eo.latest_per_anchor = true;
-    eo.sliding = a.sliding;
-    uwb::solve::RangeTracker tracker(c.site, t);
-    std::vector<double> epoch_t;
-    std::vector<uwb::PositionRecord> est = uwb::solve::track_epochs(tracker, c.ranges, eo, &epoch_t);
-    if (a.track) est = track_fixes(est, a.dim, a.track_opts);
-    const Scored s = score(c, est);
-    // Availability: scored fixes over epochs inside the window.
     const auto w = *hy::protocol_window(c.truth, c.trajectory);
-    std::size_t epochs_in = 0;
-    for (double te : epoch_t) epochs_in += (te >= w.t_start && te <= w.t_end) ? 1 : 0;
-    std::vector<double> pdop;
+    std::vector<uwb::PositionRecord> est;
+    std::size_t inputs_in = 0;  // epochs (epochs) or ranges (ekf) inside the window
+    if (ekf) {
+      uwb::filter::RangeTrack track(c.site, ro);
+      est = uwb::filter::track_ranges(track, c.ranges);
+      for (const auto& r : c.ranges) inputs_in += (r.t >= w.t_start && r.t <= w.t_end) ? 1 : 0;
+      const auto& k = track.counters();
+      std::fprintf(stderr,
+                   "  %s: %llu ranges, %llu accepted, %llu gated (%llu re-opened), %llu starts, %llu "
+                   "before the first start\n",
+                   case_name(dir).c_str(), static_cast<unsigned long long>(k.ranges),
+                   static_cast<unsigned long long>(k.accepted), static_cast<unsigned long long>(k.gated),
+                   static_cast<unsigned long long>(k.reopened), static_cast<unsigned long long>(k.starts),
+                   static_cast<unsigned long long>(k.waiting));
+    } else {
+      uwb::solve::EpochOptions eo;
+      eo.window_s = a.window;
+      eo.latest_per_anchor = true;
+      eo.sliding = a.sliding;
+      uwb::solve::RangeTracker tracker(c.site, t);
+      std::vector<double> epoch_t;
+      est = uwb::solve::track_epochs(tracker, c.ranges, eo, &epoch_t);
+      if (a.track) est = track_fixes(est, a.dim, a.track_opts);
+      for (double te : epoch_t) inputs_in += (te >= w.t_start && te <= w.t_end) ? 1 : 0;
+      const auto& k = tracker.counters();
+      std::fprintf(stderr,
+                   "  %s: %d epochs, %d fixes; ranges gated %d/%d (re-opened %d); fixes gated %d "
+                   "(re-opened %d); solves:",
+                   case_name(dir).c_str(), k.epochs, k.fixes, k.ranges_gated, k.ranges,
+                   k.range_gate_reopened, k.fixes_gated, k.position_gate_reopened);
+      for (const auto& [name, n] : k.solve_status) std::fprintf(stderr, " %s %d", name.c_str(), n);
+      std::fprintf(stderr, "\n");
+    }
+    const Scored s = score(c, est);
+    const uwb::solve::HeldTrackError held = score_held(c, est);
+    const uwb::solve::HeldTrackError eskf_held = score_held(c, c.eskf);
     const auto in = hy::in_window(est, w);
-    for (const auto& p : in)
-      if (p.pdop) pdop.push_back(*p.pdop);
+    const uwb::solve::NeesStats nees =
+        uwb::solve::nees_2d_stats(hy::protocol_truth(c.truth, w), in);
     hy::PublishedRmse pub;
     if (fs::exists(fs::path(dir) / "RMSD_results.txt"))
       pub = hy::read_rmsd_results(fs::path(dir) / "RMSD_results.txt");
     const auto& st = s.err.stats_2d;
-    std::printf("%-22s %6zu %5.1f%% %8.3f %8.3f %8.3f %8.2f %9.1f %9.1f %8.3f %8.3f\n",
+    const double held_n = static_cast<double>(held.err.stats_2d.n);
+    std::printf("%-22s %6zu %5.1f%% %8.3f %8.3f %8.2f | %8.3f %5zu %5.1f%% | %6.2f %5.1f%% | %8.3f %8.3f %8.3f\n",
                 case_name(dir).c_str(), st.n,
-                epochs_in ? 100.0 * static_cast<double>(st.n) / static_cast<double>(epochs_in) : 0.0,
-                st.rmse, st.median, st.p95, st.max, uwb::solve::percentile(pdop, 50),
-                pdop.empty() ? 0.0 : *std::max_element(pdop.begin(), pdop.end()),
-                pub.ls_2d.value_or(NAN), pub.eskf_2d.value_or(NAN));
-    const std::optional<double>& target = a.check_eskf ? pub.eskf_2d : pub.ls_2d;
-    if (target && !(st.rmse < *target)) ok = false;
+                inputs_in ? 100.0 * static_cast<double>(st.n) / static_cast<double>(inputs_in) : 0.0,
+                st.rmse, st.p95, st.max, held.err.stats_2d.rmse, held.n_missing,
+                held_n > 0 ? 100.0 * static_cast<double>(held.n_held_long) / held_n : 0.0, nees.mean,
+                100.0 * nees.share_outside_997, pub.ls_2d.value_or(NAN), pub.eskf_2d.value_or(NAN),
+                eskf_held.err.stats_2d.rmse);
+    // Both scores must win: on our own fixes against the published figure, and held at the LS
+    // instants against the estimator held the same way (LS held at its own instants is LS).
+    if (a.check_eskf) {
+      if (!(pub.eskf_2d && st.rmse < *pub.eskf_2d)) ok = false;
+      if (!(held.err.stats_2d.rmse < eskf_held.err.stats_2d.rmse)) ok = false;
+    } else {
+      if (!(pub.ls_2d && st.rmse < *pub.ls_2d && held.err.stats_2d.rmse < *pub.ls_2d)) ok = false;
+    }
+    if (!(std::abs(nees.mean - 2.0) <= 0.4 && nees.share_outside_997 <= 0.01)) nees_ok = false;
     if (errors) {
       for (std::size_t k = 0; k < s.err.t.size(); ++k) {
         const auto& p = in[s.err.index[k]];
@@ -246,21 +317,24 @@ int run_run(RunArgs a) {
       for (const auto& p : est)
         out << std::setprecision(19) << p.t * 1e9 << ',' << std::setprecision(10) << p.x << ','
             << p.y << ',' << p.z << '\n';
-    const auto& k = tracker.counters();
-    std::fprintf(stderr,
-                 "  %s: %d epochs, %d fixes; ranges gated %d/%d (re-opened %d); fixes gated %d "
-                 "(re-opened %d); solves:",
-                 case_name(dir).c_str(), k.epochs, k.fixes, k.ranges_gated, k.ranges,
-                 k.range_gate_reopened, k.fixes_gated, k.position_gate_reopened);
-    for (const auto& [name, n] : k.solve_status) std::fprintf(stderr, " %s %d", name.c_str(), n);
-    std::fprintf(stderr, "\n");
   }
+  std::printf("rmse_2d: over our estimates in the window; held_2d: our latest estimate at each of the "
+              "authors' LS instants in the window (miss: instants before our first estimate; "
+              ">0.5s: held longer); nees: mean 2-D NEES of our estimates in the window against the "
+              "interpolated truth (2 when consistent), >99.7: share outside their 99.7 %% ellipse "
+              "(0.3 %% when consistent); ESKF@LS: the published ESKF held at the LS instants\n");
+  int rc = kExitOk;
   if (a.check) {
-    std::printf("check (rmse_2d < published %s on every case): %s\n", a.check_eskf ? "ESKF" : "LS",
-                ok ? "pass" : "FAIL");
-    return ok ? kExitOk : kExitFailure;
+    std::printf("check (rmse_2d and held_2d below published %s on every case): %s\n",
+                a.check_eskf ? "ESKF (held at the LS instants for held_2d)" : "LS", ok ? "pass" : "FAIL");
+    if (!ok) rc = kExitFailure;
   }
-  return kExitOk;
+  if (a.check_nees) {
+    std::printf("check-nees (mean NEES within 2 +/- 20 %% and <= 1 %% outside the 99.7 %% ellipse): %s\n",
+                nees_ok ? "pass" : "FAIL");
+    if (!nees_ok) rc = kExitFailure;
+  }
+  return rc;
 }
 
 // ---- fit ------------------------------------------------------------------------------------
@@ -381,7 +455,20 @@ const Command kHanyang{
       CLI::App* r = sub.add_subcommand("run", "Ranges-only positioning on dynamic cases, scored "
                                               "with the authors' protocol");
       r->add_option("cases", run->cases, "case folders")->required()->check(CLI::ExistingDirectory);
-      r->add_option("--solver", run->solver, "linear, wls, gn, lm or robust")->capture_default_str();
+      r->add_option("--pipeline", run->pipeline,
+                    "ekf: one constant-velocity EKF update per range (recommended); epochs: a "
+                    "multilateration fix per epoch (--gated, --track, --sliding imply it)")
+          ->capture_default_str();
+      r->add_option("--range-sigma", run->range_sigma, "ekf: range sigma of the track [m]")
+          ->capture_default_str();
+      r->add_option("--range-delay", run->range_delay,
+                    "ekf: a range describes the tag this long before its stamp [s]")
+          ->capture_default_str();
+      r->add_option("--q", run->q, "ekf: acceleration density [m^2/s^3]")->capture_default_str();
+      r->add_flag("--check-nees", run->check_nees,
+                  "exit 1 unless mean NEES is within 2 +/- 20 % and <= 1 % of estimates fall outside "
+                  "their 99.7 % ellipse on every case");
+      r->add_option("--solver", run->solver, "epochs: linear, wls, gn, lm or robust")->capture_default_str();
       r->add_option("--dim", run->dim, "2 or 3")->capture_default_str();
       r->add_option("--height", run->height,
                     "known tag height with --dim 2 [m] (negative: planar 2-D)")
@@ -389,11 +476,13 @@ const Command kHanyang{
       r->add_option("--channel", run->channel,
                     "bias/sigma model: los, nlos (channel_defaults.hpp) or none (0.1 m, no bias)")
           ->capture_default_str();
-      r->add_option("--window", run->window, "epoch window [s]")->capture_default_str();
+      r->add_option("--window", run->window, "epoch window [s] (ekf: ranges this recent form the start fix)")->capture_default_str();
       r->add_flag("--sliding", run->sliding, "one epoch per range arrival with held ranges (as the authors' LS)");
       r->add_flag("--track", run->track, "the fixes through the constant-velocity tracking filter (filter::FixTracker)");
       r->add_option("--track-q", run->track_opts.q_m2ps3, "its acceleration density [m^2/s^3]")->capture_default_str();
-      r->add_flag("--check-eskf", run->check_eskf, "with --check: beat the published ESKF (with IMU), not LS");
+      r->add_flag("--check-eskf", run->check_eskf,
+                  "with --check: beat the published ESKF (with IMU; held at the LS instants for "
+                  "held_2d), not LS");
       r->add_flag("--gated", run->gated, "temporal gating with the documented defaults");
       r->add_option("--range-gate", run->range_gate, "range-jump gate [m] (0: off)");
       r->add_option("--position-gate", run->position_gate, "position-jump gate [m] (0: off)");
@@ -403,7 +492,8 @@ const Command kHanyang{
           ->capture_default_str();
       r->add_option("--out", run->out, "write the fixes as timestamp(ns),x,y,z");
       r->add_option("--errors", run->errors, "write per-fix errors and PDoP (CSV)");
-      r->add_flag("--check", run->check, "exit 1 unless rmse_2d < published LS on every case");
+      r->add_flag("--check", run->check,
+                  "exit 1 unless rmse_2d and held_2d are below published LS on every case");
       r->callback([run, &exit_code] { exit_code = run_run(*run); });
 
       auto fit = std::make_shared<FitArgs>();

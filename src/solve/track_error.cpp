@@ -3,6 +3,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+
+#include <Eigen/Cholesky>
 
 #include "uwb/core/check.hpp"
 
@@ -79,6 +82,83 @@ TrackError track_error(std::span<const TruthRecord> truth, std::span<const Posit
   out.stats_2d = error_stats(out.err_2d_m);
   out.stats_3d = error_stats(out.err_3d_m);
   return out;
+}
+
+HeldTrackError held_track_error(std::span<const TruthRecord> truth,
+                                std::span<const PositionRecord> est, std::span<const double> instants,
+                                const TrackErrorOptions& opts, double long_hold_s) {
+  for (std::size_t i = 1; i < truth.size(); ++i)
+    UWB_CHECK(truth[i].t >= truth[i - 1].t, "held_track_error: truth must be sorted by time");
+  for (std::size_t i = 1; i < est.size(); ++i)
+    UWB_CHECK(est[i].t >= est[i - 1].t, "held_track_error: estimates must be sorted by time");
+  UWB_CHECK(long_hold_s >= 0, "held_track_error: long_hold_s must be >= 0");
+  HeldTrackError out;
+  out.n_instants = instants.size();
+  out.long_hold_s = long_hold_s;
+  TrackError& e = out.err;
+  for (const double t : instants) {
+    // Latest estimate with est.t <= t: the one before the first with est.t > t.
+    const auto after = std::upper_bound(est.begin(), est.end(), t,
+                                        [](double v, const PositionRecord& r) { return v < r.t; });
+    if (after == est.begin()) {
+      ++out.n_missing;
+      continue;
+    }
+    const auto k = static_cast<std::size_t>(after - est.begin()) - 1;
+    Vec3 p;
+    if (!interpolate_truth(truth, t, p, opts.edge, opts.max_truth_gap_s)) {
+      ++e.n_dropped;
+      continue;
+    }
+    p.z() += opts.truth_z_offset_m;
+    const PositionRecord& r = est[k];
+    const Vec3 d(r.x - p.x(), r.y - p.y(), r.z - p.z());
+    e.t.push_back(t);
+    e.index.push_back(k);
+    e.truth.push_back(p);
+    e.err_2d_m.push_back(d.head<2>().norm());
+    e.err_3d_m.push_back(d.norm());
+    out.hold_s.push_back(t - r.t);
+    if (t - r.t > long_hold_s) ++out.n_held_long;
+  }
+  e.stats_2d = error_stats(e.err_2d_m);
+  e.stats_3d = error_stats(e.err_3d_m);
+  return out;
+}
+
+double nees_2d(const Vec2& err, const Mat2& cov) {
+  const Eigen::LLT<Mat2> llt(cov);
+  if (!err.allFinite() || !cov.allFinite() || llt.info() != Eigen::Success || !(cov(0, 0) > 0) ||
+      !(cov(1, 1) > 0))
+    return std::numeric_limits<double>::infinity();
+  const double v = err.dot(llt.solve(err));
+  return std::isfinite(v) && v >= 0 ? v : std::numeric_limits<double>::infinity();
+}
+
+NeesStats nees_2d_stats(std::span<const TruthRecord> truth, std::span<const PositionRecord> est,
+                        const TrackErrorOptions& opts, std::vector<double>* per_estimate) {
+  const TrackError te = track_error(truth, est, opts);
+  std::vector<double> v;
+  v.reserve(te.index.size());
+  NeesStats s;
+  std::size_t outside = 0;
+  double sum = 0;
+  for (std::size_t k = 0; k < te.index.size(); ++k) {
+    const PositionRecord& r = est[te.index[k]];
+    const Mat3 c = unpack_cov(r.cov);
+    const double q = nees_2d(Vec2(r.x - te.truth[k].x(), r.y - te.truth[k].y()), c.topLeftCorner<2, 2>());
+    v.push_back(q);
+    sum += q;
+    outside += q > kNees2dBound997 ? 1 : 0;
+  }
+  s.n = v.size();
+  if (s.n > 0) {
+    s.mean = sum / static_cast<double>(s.n);
+    s.share_outside_997 = static_cast<double>(outside) / static_cast<double>(s.n);
+    s.median = percentile(v, 50);
+  }
+  if (per_estimate) per_estimate->insert(per_estimate->end(), v.begin(), v.end());
+  return s;
 }
 
 }  // namespace uwb::solve

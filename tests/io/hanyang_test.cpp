@@ -10,6 +10,7 @@
 #include <string>
 
 #include "uwb/filter/fix_tracker.hpp"
+#include "uwb/filter/range_track.hpp"
 #include "uwb/model/channel_defaults.hpp"
 #include "uwb/solve/epochs.hpp"
 #include "uwb/solve/range_tracker.hpp"
@@ -316,5 +317,85 @@ TEST(HanyangPipeline, TrackedRangesOnlyBeatPublishedEskfOnEveryLosCase) {
                 100.0 * static_cast<double>(r.err.stats_2d.n) / static_cast<double>(r.epochs_in), *r.pub.eskf_2d);
     EXPECT_GE(static_cast<double>(r.err.stats_2d.n), 0.75 * static_cast<double>(r.epochs_in));
     EXPECT_LT(r.err.stats_2d.rmse, *r.pub.eskf_2d);
+  }
+}
+
+// ---- issue 22 part 4: held scoring at the authors' LS instants; part 6: NEES ----------------
+
+// The instants of the held score: the authors' LS timestamps inside the protocol window.
+std::vector<double> ls_instants(const DynamicCase& c, const EvalWindow& w) {
+  std::vector<double> t;
+  for (const auto& p : in_window(c.ls, w)) t.push_back(p.t);
+  return t;
+}
+
+// The held score on published tracks alone (an oracle independent of our pipelines): LS held
+// at its own instants is LS's own published figure, and the ESKF held at the LS instants gives
+// the issue's 1.041 / 0.917 / 0.463 / 0.422 m.
+TEST(HanyangHeld, PublishedLsHeldAtItsOwnInstantsIsItsPublishedFigureAndEskfHeldIsKnown) {
+  SKIP_WITHOUT_DATA();
+  const double eskf_held[] = {1.041, 0.917, 0.463, 0.422};
+  for (int i = 0; i < 4; ++i) {
+    SCOPED_TRACE(kLosCases[i]);
+    const DynamicCase c = read_dynamic_case(kLos / kLosCases[i]);
+    const PublishedRmse pub = read_rmsd_results(kLos / kLosCases[i] / "RMSD_results.txt");
+    const auto w = protocol_window(c.truth, c.trajectory);
+    ASSERT_TRUE(w.has_value());
+    const auto truth = protocol_truth(c.truth, *w);
+    const auto inst = ls_instants(c, *w);
+    const auto ls = solve::held_track_error(truth, c.ls, inst);
+    EXPECT_EQ(ls.n_missing, 0u);
+    EXPECT_NEAR(ls.err.stats_2d.rmse, *pub.ls_2d, kPublishedTol_m);
+    const auto eskf = solve::held_track_error(truth, c.eskf, inst);
+    EXPECT_NEAR(eskf.err.stats_2d.rmse, eskf_held[i], 0.5e-3 + 1e-9);
+  }
+}
+
+// Regression (issue 22 part 4): the pipeline `uwbkit hanyang run` uses by default
+// (filter::RangeTrack with the documented constants, ranges only) beats the published LS and
+// the published ESKF (with its IMU) on both scores on every LOS case: on its own estimates
+// against the published figures, and held at the LS instants against LS and the ESKF held the
+// same way. Today's best per-epoch pipeline (--track) fails this held: B3 0.543 > LS 0.522 and
+// A2 / B3 above the held ESKF. Also prints the 2-D NEES of its covariances (part 6; target
+// mean 2 +/- 20 %, <= 1 % outside the 99.7 % ellipse, not reached on every case: see
+// docs/validation.md).
+TEST(HanyangPipeline, DefaultRangeTrackBeatsLsAndEskfOnBothScoresOnEveryLosCase) {
+  SKIP_WITHOUT_DATA();
+  filter::RangeTrackOptions o;
+  o.solve.dim = 2;
+  o.solve.known_height_m = kTagAntennaHeight_m;
+  o.bias = model::kHanyangLosBias;
+  o.range_sigma_m = kWalkingRangeSigma_m;
+  o.range_delay_s = kRangeAverageDelay_s;
+  o.q_m2ps3 = kWalkingAccelDensity_m2ps3;
+  o.start_window_s = kEpochWindow_s;
+  for (const char* name : kLosCases) {
+    SCOPED_TRACE(name);
+    const DynamicCase c = read_dynamic_case(kLos / name);
+    const PublishedRmse pub = read_rmsd_results(kLos / name / "RMSD_results.txt");
+    const auto w = protocol_window(c.truth, c.trajectory);
+    ASSERT_TRUE(w.has_value());
+    const auto truth = protocol_truth(c.truth, *w);
+    filter::RangeTrack track(c.site, o);
+    const std::vector<PositionRecord> est = filter::track_ranges(track, c.ranges);
+    const auto in = in_window(est, *w);
+    const auto own = solve::track_error(truth, in);
+    const auto inst = ls_instants(c, *w);
+    const auto held = solve::held_track_error(truth, est, inst, {}, kLongHold_s);
+    const auto eskf_held = solve::held_track_error(truth, c.eskf, inst);
+    const auto nees = solve::nees_2d_stats(truth, in);
+    std::printf("%s: own %.3f m, held %.3f m (missing %zu, %.1f %% held > 0.5 s); LS %.3f, ESKF %.3f, "
+                "ESKF held %.3f; NEES mean %.2f, %.2f %% outside 99.7 %%\n",
+                name, own.stats_2d.rmse, held.err.stats_2d.rmse, held.n_missing,
+                100.0 * static_cast<double>(held.n_held_long) / static_cast<double>(held.err.stats_2d.n),
+                *pub.ls_2d, *pub.eskf_2d, eskf_held.err.stats_2d.rmse, nees.mean,
+                100.0 * nees.share_outside_997);
+    EXPECT_LT(own.stats_2d.rmse, *pub.ls_2d);
+    EXPECT_LT(own.stats_2d.rmse, *pub.eskf_2d);
+    EXPECT_LT(held.err.stats_2d.rmse, *pub.ls_2d);
+    EXPECT_LT(held.err.stats_2d.rmse, eskf_held.err.stats_2d.rmse);
+    // Almost every LS instant is scored: missing only before our first start.
+    EXPECT_LE(held.n_missing, inst.size() / 100);
+    EXPECT_EQ(held.n_held_long, 0u);
   }
 }

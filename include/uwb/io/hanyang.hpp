@@ -130,6 +130,26 @@ inline constexpr double kMaxWalkSpeed_mps = 3.0;
 /// Consecutive rejections after which a gate re-opens.
 inline constexpr int kGateReopenAfter = 5;
 
+// The recommended pipeline (`uwbkit hanyang run`, no flags): filter::RangeTrack, one
+// constant-velocity EKF update per range, 2-D at kTagAntennaHeight_m, LOS bias model, these:
+
+/// Delay of a dynamic-case range behind its stamp [s]. The DWM1001 firmware reports each range
+/// as the mean of its last three exchanges (every value times 3 is a whole number of
+/// micrometres, while the raw static ranges have 6 decimals), which describes the tag one
+/// ranging period (0.1 s) before the stamp: the group delay of a 3-tap average at 0.1 s. Read
+/// from the ranges alone; the further ~0.08 s seen against the truth (hanyang.md) is not used.
+inline constexpr double kRangeAverageDelay_s = 0.1;
+/// Range sigma of the track for a walking tag [m]: the thesis's experimental DWM1001 ranging
+/// standard deviation in realistic, uncalibrated conditions (thesis 2.2, sigma_rho = 100 mm),
+/// not the static bench scatter (2-3 cm, channel_defaults.hpp), which a body-worn moving tag
+/// does not reach.
+inline constexpr double kWalkingRangeSigma_m = 0.1;
+/// Acceleration density of the walking-person constant-velocity model [m^2/s^3]
+/// (FixTrackerOptions' default: about 1 m/s of velocity change over a second).
+inline constexpr double kWalkingAccelDensity_m2ps3 = 1.0;
+/// Long-hold threshold of the held score [s] (issue 22: share of instants held longer).
+inline constexpr double kLongHold_s = 0.5;
+
 // ---- static measurements -------------------------------------------------------------------
 
 /// One static file.

@@ -9,6 +9,15 @@
 /// TruthEdge::kClamp an estimate before the first or after the last truth sample takes that
 /// end sample (the script's behaviour); with kDrop it is not scored. The truth must be sorted
 /// by time (checked).
+///
+/// Held scoring (held_track_error): a track that gives no fix on hard instants must not win by
+/// its silence. At each instant of a reference clock (e.g. the timestamps of a published
+/// estimator), the score takes our latest estimate at or before that instant (zero-order hold);
+/// an instant before our first estimate is counted as missing and not scored.
+///
+/// NEES (nees_2d): the squared Mahalanobis distance e^T C^-1 e of the horizontal error e under
+/// the estimate's own 2-D covariance C; for a consistent estimator it is chi-square with 2 degrees
+/// of freedom (mean 2, 0.3 % above chi2_2(0.997) = -2 ln 0.003).
 #pragma once
 
 #include <cstddef>
@@ -60,6 +69,47 @@ bool interpolate_truth(std::span<const TruthRecord> truth, double t, Vec3& p_out
 /// Scores `estimates` (any order) against `truth` (sorted by t).
 TrackError track_error(std::span<const TruthRecord> truth, std::span<const PositionRecord> estimates,
                        const TrackErrorOptions& opts = {});
+
+/// Scores at reference instants with a zero-order hold (see the file comment).
+struct HeldTrackError {
+  /// One entry per scored instant: t = the instant, index = the held estimate's index in the
+  /// estimate span, truth and errors at the instant.
+  TrackError err;
+  std::vector<double> hold_s;   ///< per scored instant: instant - held estimate's time [s]
+  std::size_t n_instants = 0;   ///< instants given
+  std::size_t n_missing = 0;    ///< instants before our first estimate (not scored)
+  std::size_t n_held_long = 0;  ///< scored instants held longer than `long_hold_s`
+  double long_hold_s = 0;       ///< the threshold used for n_held_long [s]
+};
+
+/// Zero-order-hold score of `estimates` (sorted by t, checked) at `instants` (any order) against
+/// `truth` (sorted by t). An instant whose truth cannot be interpolated under `opts` counts in
+/// err.n_dropped. Holds strictly longer than long_hold_s (>= 0) count in n_held_long.
+HeldTrackError held_track_error(std::span<const TruthRecord> truth,
+                                std::span<const PositionRecord> estimates,
+                                std::span<const double> instants, const TrackErrorOptions& opts = {},
+                                double long_hold_s = 0.5);
+
+/// chi2_2(0.997) = -2 ln(0.003): the 2-D NEES bound of the 99.7 % ellipse.
+inline constexpr double kNees2dBound997 = 11.618272;
+
+/// 2-D NEES e^T C^-1 e; +infinity when C is not positive definite (a zero or singular
+/// covariance claims certainty the error contradicts).
+double nees_2d(const Vec2& err_m, const Mat2& cov_m2);
+
+/// Summary of NEES values of one dimension.
+struct NeesStats {
+  std::size_t n = 0;
+  double mean = 0;            ///< mean NEES (its dimension when consistent); inf if any is inf
+  double median = 0;
+  double share_outside_997 = 0;  ///< share above the 99.7 % bound (0.003 when consistent)
+};
+
+/// 2-D NEES of each estimate against the interpolated truth (same rule and options as
+/// track_error; the covariance is the record's xx, xy, yy). Appends per-estimate values to
+/// `per_estimate` when given (in the order of the scored estimates).
+NeesStats nees_2d_stats(std::span<const TruthRecord> truth, std::span<const PositionRecord> est,
+                        const TrackErrorOptions& opts = {}, std::vector<double>* per_estimate = nullptr);
 
 /// Percentile q in [0, 100] of `values` with linear interpolation between order statistics
 /// (the numpy default, "linear"). 0 for an empty input.

@@ -1,0 +1,116 @@
+/// @file range_track.hpp
+/// A constant-velocity track updated by every two-way range as it arrives (a "tightly coupled"
+/// range filter, the on-board form of thesis 3.1.1's Kalman tracking): ExtendedKalmanFilter<2D>
+/// with model::ConstantVelocity<D> (white acceleration of density q) and one scalar range update
+/// per record, bias-corrected by the range model (inverse of eq. (3.2)) and gated by the filter's
+/// chi-square gate and re-open rule (gating.hpp). It gives one estimate per range arrival, so a
+/// consumer never holds a stale fix for long, and it needs no epoch grouping: an epoch with one
+/// anchor missing, or with two anchors that share (x, y), still moves the track.
+///
+/// Start. The track (re)starts from a multilateration fix (solve::solve_gauss_newton, 2-D at the
+/// known height or 3-D as the options say) on the latest corrected range of each anchor seen
+/// within `start_window_s`, as soon as that solve is `ok`; the fix's covariance is the start
+/// position covariance and `initial_speed_sigma_mps` the velocity prior. A gap of more than
+/// `max_gap_s` with no accepted range restarts it the same way.
+///
+/// Delayed ranges. A device that reports each range as an average over the last few exchanges
+/// (or stamps it late) measures the tag where it was `range_delay_s` earlier. The measurement
+/// model then reads h(x) = |p - range_delay_s * v - a| (the constant-velocity state's own
+/// position at that earlier instant); 0 (default) is the plain |p - a|.
+///
+/// Each estimate is a PositionRecord at the range's time with the track's position covariance
+/// (the 2-D part in 2-D, z fixed at the known height with zero variance). No I/O.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "uwb/core/records.hpp"
+#include "uwb/filter/kalman_options.hpp"
+#include "uwb/model/range_model.hpp"
+#include "uwb/solve/problem.hpp"
+
+namespace uwb::filter {
+
+/// A range to a known anchor seen by a constant-velocity state x = [p; v] (D each) with the
+/// tag's position taken `delay_s` before the state's time: z = |p - delay_s v - a| + eta,
+/// eta ~ N(0, sigma_m^2); in 2-D the tag's z is the fixed `height_m`. J_z_x = [u^T, -delay_s u^T]
+/// with u the unit vector from the anchor to the delayed position (zero at the anchor itself,
+/// TwrRange's rule, so S = R and the update leaves the state alone).
+template <int D>
+struct DelayedRangeMeasurement {
+  static_assert(D == 2 || D == 3, "DelayedRangeMeasurement: D must be 2 or 3");
+  static constexpr int kDim = 1;
+  static constexpr int kN = 2 * D;
+  using State = Eigen::Matrix<double, kN, 1>;
+  using Vector = Eigen::Matrix<double, 1, 1>;
+  using Jacobian = Eigen::Matrix<double, 1, kN>;
+  using Noise = Eigen::Matrix<double, 1, 1>;
+
+  Vec3 anchor = Vec3::Zero();  ///< anchor position [m]
+  double sigma_m = 0.1;        ///< range standard deviation [m]; > 0
+  double delay_s = 0;          ///< the range describes the tag this long before the state [s]
+  double height_m = 0;         ///< D == 2: the tag's fixed z [m]
+
+  Vector predict(const State& x, Jacobian* J_z_x = nullptr) const;
+  Noise noise() const { return Noise(sigma_m * sigma_m); }
+};
+
+struct RangeTrackOptions {
+  solve::Options solve;          ///< dim (2 or 3) and known height (dim 2) of the track and start fix
+  model::RangeBias bias;         ///< range bias model (default none)
+  /// Range standard deviation of the filter [m] (one number for every range; the scatter of
+  /// the channel as it behaves for a moving tag, not a static bench figure). > 0.
+  double range_sigma_m = 0.1;
+  double q_m2ps3 = 1.0;          ///< acceleration density [m^2/s^3] (FixTrackerOptions' default)
+  double initial_speed_sigma_mps = 1.5;  ///< velocity prior at a (re)start [m/s]; > 0
+  double range_delay_s = 0;      ///< see the file comment; >= 0
+  double start_window_s = 0.1;   ///< ranges this recent form the start fix [s]; > 0
+  double max_gap_s = 2.0;        ///< no accepted range for longer restarts the track [s]; > 0
+  KalmanOptions kalman;          ///< gate (0.999) and re-open rule
+
+  /// Empty when valid, otherwise "field: rule" for the first broken field.
+  std::string validate() const;
+};
+
+struct RangeTrackCounters {
+  std::uint64_t ranges = 0;     ///< ranges taken
+  std::uint64_t unknown = 0;    ///< ranges from an anchor not in the site (skipped)
+  std::uint64_t waiting = 0;    ///< ranges before the track could start (no estimate)
+  std::uint64_t accepted = 0;   ///< range updates accepted
+  std::uint64_t gated = 0;      ///< range updates held out by the gate
+  std::uint64_t reopened = 0;   ///< re-opens after a run of gated ranges
+  std::uint64_t starts = 0;     ///< (re)starts from a multilateration fix
+};
+
+/// The track of one tag. Ranges must come in non-decreasing time.
+class RangeTrack {
+ public:
+  /// Throws std::invalid_argument when opts do not validate.
+  RangeTrack(Site site, RangeTrackOptions opts);
+  ~RangeTrack();
+  RangeTrack(RangeTrack&&) noexcept;
+  RangeTrack& operator=(RangeTrack&&) noexcept;
+
+  /// Takes one range; returns the estimate after it (none while the track cannot start, or for
+  /// an unknown anchor or a non-finite range).
+  std::optional<PositionRecord> push(const RangeRecord& r);
+
+  const RangeTrackCounters& counters() const noexcept;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Runs a RangeTrack over `ranges` (sorted by t) and returns the estimates in order.
+std::vector<PositionRecord> track_ranges(RangeTrack& track, std::span<const RangeRecord> ranges);
+
+}  // namespace uwb::filter
