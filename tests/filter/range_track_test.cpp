@@ -101,8 +101,11 @@ TEST(RangeTrack, OutlierRangeIsGatedAndDoesNotMoveTheTrack) {
   const auto est = track_ranges(track, rs);
   EXPECT_EQ(track.counters().gated, 1u);
   const auto err = [](const PositionRecord& e) { return (Vec3(e.x, e.y, kHeight_m) - truth_at(e.t)).norm(); };
-  for (const auto& e : est)
-    if (e.t > 3.0) EXPECT_LT(err(e), 0.01) << "t " << e.t;
+  for (const auto& e : est) {
+    if (e.t > 3.0) {
+      EXPECT_LT(err(e), 0.01) << "t " << e.t;
+    }
+  }
 }
 
 TEST(RangeTrack, UnknownAnchorAndLongGap) {

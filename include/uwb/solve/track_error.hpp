@@ -91,7 +91,7 @@ HeldTrackError held_track_error(std::span<const TruthRecord> truth,
                                 double long_hold_s = 0.5);
 
 /// chi2_2(0.997) = -2 ln(0.003): the 2-D NEES bound of the 99.7 % ellipse.
-inline constexpr double kNees2dBound997 = 11.618272;
+inline constexpr double kNees2dBound997 = 11.6182860;
 
 /// 2-D NEES e^T C^-1 e; +infinity when C is not positive definite (a zero or singular
 /// covariance claims certainty the error contradicts).
