@@ -88,8 +88,8 @@ struct EvalArgs {
 
 int run_eval(const EvalArgs& a) {
   bool ok = true;
-  std::printf("%-22s %-6s %6s %10s %10s %10s %10s\n", "case", "est", "n", "rmse_2d", "published",
-              "rmse_3d+1", "published");
+  std::printf("%-22s %-6s %6s %10s %10s %10s %10s %10s\n", "case", "est", "n", "rmse_2d", "published",
+              "rmse_3d+1", "published", "held_2d");
   for (const std::string& dir : a.cases) {
     const hy::DynamicCase c = hy::read_dynamic_case(dir);
     hy::PublishedRmse pub;
@@ -98,10 +98,11 @@ int run_eval(const EvalArgs& a) {
     auto row = [&](const char* label, const std::vector<uwb::PositionRecord>& est,
                    std::optional<double> p2, std::optional<double> p3) {
       const Scored s = score(c, est);
-      std::printf("%-22s %-6s %6zu %10.6f %10s %10.6f %10s\n", case_name(dir).c_str(), label,
+      const uwb::solve::HeldTrackError h = score_held(c, est);
+      std::printf("%-22s %-6s %6zu %10.6f %10s %10.6f %10s %10.6f\n", case_name(dir).c_str(), label,
                   s.err.stats_2d.n, s.err.stats_2d.rmse,
                   p2 ? std::to_string(*p2).c_str() : "-", s.err.stats_3d.rmse,
-                  p3 ? std::to_string(*p3).c_str() : "-");
+                  p3 ? std::to_string(*p3).c_str() : "-", h.err.stats_2d.rmse);
       if (p2 && std::abs(s.err.stats_2d.rmse - *p2) > kCheckTol_m) ok = false;
       if (p3 && std::abs(s.err.stats_3d.rmse - *p3) > kCheckTol_m) ok = false;
     };
@@ -112,6 +113,7 @@ int run_eval(const EvalArgs& a) {
       row("ESKF", c.eskf, pub.eskf_2d, pub.eskf_3d);
     }
   }
+  std::printf("held_2d: the estimates held (zero-order) at the authors' LS instants in the window\n");
   if (a.check) {
     std::printf("check (|ours - published| <= %.0e m): %s\n", kCheckTol_m, ok ? "pass" : "FAIL");
     return ok ? kExitOk : kExitFailure;
