@@ -264,7 +264,7 @@ int run_run(RunArgs a) {
     } else {
       uwb::solve::EpochOptions eo;
       eo.window_s = a.window;
-      eo.latest_per_anchor = true;
+      eo.repeats = uwb::solve::Repeats::kLatest;
       eo.sliding = a.sliding;
       uwb::solve::RangeTracker tracker(c.site, t);
       std::vector<double> epoch_t;
