@@ -129,6 +129,7 @@ struct RunArgs {
   double range_sigma = hy::kWalkingRangeSigma_m;
   double range_delay = hy::kRangeAverageDelay_s;
   double q = hy::kWalkingAccelDensity_m2ps3;
+  double gate_probability = uwb::filter::GateOptions{}.probability;
   bool check_nees = false;
   std::string solver = "gn", channel = "los", out, errors;
   int dim = 2;
@@ -223,6 +224,7 @@ int run_run(RunArgs a) {
   ro.range_delay_s = a.range_delay;
   ro.q_m2ps3 = a.q;
   ro.start_window_s = a.window;
+  ro.kalman.gate.probability = a.gate_probability;
   if (ekf)
     if (std::string e = ro.validate(); !e.empty()) throw std::invalid_argument(e);
 
@@ -467,6 +469,9 @@ const Command kHanyang{
                     "ekf: a range describes the tag this long before its stamp [s]")
           ->capture_default_str();
       r->add_option("--q", run->q, "ekf: acceleration density [m^2/s^3]")->capture_default_str();
+      r->add_option("--gate-probability", run->gate_probability,
+                    "ekf: chi-square probability of the range gate")
+          ->capture_default_str();
       r->add_flag("--check-nees", run->check_nees,
                   "exit 1 unless mean NEES is within 2 +/- 20 % and <= 1 % of estimates fall outside "
                   "their 99.7 % ellipse on every case");
