@@ -38,6 +38,7 @@ double percentile(std::vector<double> v, double q) {
   const double pos = q / 100.0 * static_cast<double>(v.size() - 1);
   const auto lo = static_cast<std::size_t>(std::floor(pos));
   const std::size_t hi = std::min(lo + 1, v.size() - 1);
+  if (v[hi] == v[lo]) return v[lo];  // also keeps two infinite neighbours from giving NaN
   return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
 }
 

@@ -203,6 +203,17 @@ TEST(Nees2d, ClosedFormValues) {
   EXPECT_NEAR(kNees2dBound997, -2.0 * std::log(0.003), 1e-6);
 }
 
+TEST(Nees2d, ZeroCovarianceGivesInfiniteNeesAndNoNaNInTheStats) {
+  const auto tr = line_truth(11, 1.0);
+  std::vector<PositionRecord> est;
+  for (int i = 0; i < 4; ++i) est.push_back(at(i, i + 0.5, 0));  // cov left at zero
+  const NeesStats s = nees_2d_stats(tr, est);
+  ASSERT_EQ(s.n, 4u);
+  EXPECT_TRUE(std::isinf(s.mean));
+  EXPECT_TRUE(std::isinf(s.median));
+  EXPECT_EQ(s.share_outside_997, 1.0);
+}
+
 TEST(Nees2d, StatsOverATrackWithKnownErrors) {
   const auto tr = line_truth(11, 1.0);
   std::vector<PositionRecord> est;
