@@ -15,6 +15,12 @@ enum class SolveStatus {
   kTooFewMeasurements,  ///< fewer independent measurements than unknowns
   kDiverged,            ///< the iteration left the region where the model is valid
   kInvalidInput,        ///< non-finite or out-of-domain input (negative sigma, NaN range)
+  kStalled,             ///< the cost could not be reduced from the last iterate, but the
+                        ///< gradient does not say it is a minimum
+  kInconsistent,        ///< solved, but the residuals fail the consistency test (their
+                        ///< chi-square above its quantile at the stated false-alarm rate):
+                        ///< the measurements disagree with their own noise model, so the
+                        ///< covariance does not describe the error. Not usable().
 };
 
 /// Stable lower-case names used in `position` records (`status` field) and tools.
@@ -26,6 +32,8 @@ constexpr std::string_view to_string(SolveStatus s) noexcept {
     case SolveStatus::kTooFewMeasurements: return "too-few-measurements";
     case SolveStatus::kDiverged: return "diverged";
     case SolveStatus::kInvalidInput: return "invalid-input";
+    case SolveStatus::kStalled: return "stalled";
+    case SolveStatus::kInconsistent: return "inconsistent";
   }
   return "unknown";
 }
@@ -34,7 +42,8 @@ constexpr std::string_view to_string(SolveStatus s) noexcept {
 constexpr bool parse_status(std::string_view name, SolveStatus& out) noexcept {
   for (SolveStatus s : {SolveStatus::kOk, SolveStatus::kMaxIterations,
                         SolveStatus::kDegenerateGeometry, SolveStatus::kTooFewMeasurements,
-                        SolveStatus::kDiverged, SolveStatus::kInvalidInput}) {
+                        SolveStatus::kDiverged, SolveStatus::kInvalidInput, SolveStatus::kStalled,
+                        SolveStatus::kInconsistent}) {
     if (to_string(s) == name) {
       out = s;
       return true;
@@ -43,7 +52,8 @@ constexpr bool parse_status(std::string_view name, SolveStatus& out) noexcept {
   return false;
 }
 
-/// True for statuses whose estimate may be used (possibly with care).
+/// True for statuses whose estimate may be used (possibly with care). kInconsistent is not:
+/// such an estimate is passed on only flagged, never as a position to trust with its covariance.
 constexpr bool usable(SolveStatus s) noexcept {
   return s == SolveStatus::kOk || s == SolveStatus::kMaxIterations;
 }
