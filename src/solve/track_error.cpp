@@ -1,8 +1,11 @@
 // Track error against interpolated truth (track_error.hpp).
 #include "uwb/solve/track_error.hpp"
 
+#include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <numbers>
 
 #include "uwb/core/check.hpp"
 
@@ -79,6 +82,64 @@ TrackError track_error(std::span<const TruthRecord> truth, std::span<const Posit
   out.stats_2d = error_stats(out.err_2d_m);
   out.stats_3d = error_stats(out.err_3d_m);
   return out;
+}
+
+namespace {
+template <int D>
+double nees_of(const Vec3& err_m, const Mat3& cov) {
+  const Eigen::Matrix<double, D, D> p = cov.topLeftCorner<D, D>();
+  const Eigen::Matrix<double, D, 1> e = err_m.head<D>();
+  const Eigen::LLT<Eigen::Matrix<double, D, D>> llt(p);
+  if (llt.info() != Eigen::Success || !(llt.matrixLLT().diagonal().minCoeff() > 0))
+    return std::numeric_limits<double>::infinity();
+  const double v = e.dot(llt.solve(e));
+  return std::isfinite(v) ? v : std::numeric_limits<double>::infinity();
+}
+}  // namespace
+
+double position_nees(const Vec3& err_m, const Mat3& cov, int dim) {
+  UWB_CHECK(dim >= 1 && dim <= 3, "position_nees: dim must be 1, 2 or 3");
+  if (dim == 1) return nees_of<1>(err_m, cov);
+  return dim == 2 ? nees_of<2>(err_m, cov) : nees_of<3>(err_m, cov);
+}
+
+namespace {
+// Chi-square CDF with 1, 2 or 3 degrees of freedom (closed forms), and its quantile by bisection.
+double chi2_cdf_small(double x, int dof) {
+  if (x <= 0) return 0;
+  const double h = std::sqrt(x / 2);
+  if (dof == 1) return std::erf(h);
+  if (dof == 2) return -std::expm1(-x / 2);
+  return std::erf(h) - std::sqrt(2 * x / std::numbers::pi) * std::exp(-x / 2);
+}
+double chi2_quantile_small(double p, int dof) {
+  if (dof == 2) return -2 * std::log1p(-p);
+  double lo = 0, hi = 1;
+  while (chi2_cdf_small(hi, dof) < p) hi *= 2;
+  for (int i = 0; i < 200 && hi - lo > 1e-12 * hi; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (chi2_cdf_small(mid, dof) < p ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+}  // namespace
+
+NeesStats nees_stats(std::span<const double> nees, int dim, double prob) {
+  UWB_CHECK(dim >= 1 && dim <= 3, "nees_stats: dim must be 1, 2 or 3");
+  UWB_CHECK(prob > 0 && prob < 1, "nees_stats: prob must be in (0, 1)");
+  NeesStats s;
+  s.threshold = chi2_quantile_small(prob, dim);
+  s.n = nees.size();
+  if (nees.empty()) return s;
+  double sum = 0;
+  std::size_t above = 0;
+  for (double v : nees) {
+    sum += v;
+    above += v > s.threshold;
+  }
+  s.mean = sum / static_cast<double>(s.n);
+  s.outside = static_cast<double>(above) / static_cast<double>(s.n);
+  return s;
 }
 
 }  // namespace uwb::solve

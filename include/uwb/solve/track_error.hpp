@@ -68,4 +68,22 @@ double percentile(std::vector<double> values, double q);
 /// Summary statistics of a series of non-negative errors.
 ErrorStats error_stats(const std::vector<double>& err_m);
 
+/// Normalised estimation error squared of one position estimate, e^T P^-1 e over the first
+/// `dim` axes (1, 2 or 3) of the error `err_m` = estimate - truth and of the covariance `cov`
+/// (its top-left dim x dim block: the 2-D NEES of a 3-D fix is that of its x, y marginal). A
+/// calibrated covariance gives NEES ~ chi-square with `dim` degrees of freedom (mean dim).
+/// +infinity when that block is not positive definite (a covariance that claims certainty).
+double position_nees(const Vec3& err_m, const Mat3& cov, int dim);
+
+/// Consistency of a series of NEES values of one dimension: their mean (dim when calibrated)
+/// and the share above the chi-square quantile of `prob` (the share of estimates outside their
+/// own `prob` ellipse or ellipsoid: 1 - prob when calibrated). All zero when empty.
+struct NeesStats {
+  std::size_t n = 0;
+  double mean = 0;
+  double threshold = 0;  ///< the chi-square quantile of prob with dim degrees of freedom
+  double outside = 0;    ///< share of values above threshold
+};
+NeesStats nees_stats(std::span<const double> nees, int dim, double prob = 0.997);
+
 }  // namespace uwb::solve
