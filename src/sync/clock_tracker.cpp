@@ -79,6 +79,9 @@ void ClockTracker::reset() {
   rate_ = 1;
   inv_rate_ = 1;
   intercept_ = 0;
+  mean_x_ = 0;
+  inv_n_ = 1;
+  inv_sxx_ = 0;
 }
 
 [[gnu::always_inline]] inline void ClockTracker::refit() {
@@ -89,6 +92,9 @@ void ClockTracker::reset() {
   rate_ = vxx > 0 ? vxy / vxx : 1.0;
   inv_rate_ = 1.0 / rate_;
   intercept_ = (my + ref_y_) - rate_ * (mx + ref_x_);
+  mean_x_ = mx + ref_x_;
+  inv_n_ = 1.0 / n;
+  inv_sxx_ = vxx > 0 ? 1.0 / vxx : 0.0;
 }
 
 bool ClockTracker::add(std::int64_t remote, std::int64_t local) {
@@ -126,11 +132,20 @@ bool ClockTracker::add(std::int64_t remote, std::int64_t local) {
   // after a gap is judged against that, not against the tolerance of a settled fit.
   // |residual| > jump_tol + k |x - x_last| / span, multiplied out (span > 0): no division.
   const double span_ticks = std::max(back().x - front().x, kMinSpan_ticks);
-  if (n_ >= 2 && (std::abs(y - (intercept_ + rate_ * x)) - o_.jump_tol_ticks) * span_ticks >
+  const double innovation = y - (intercept_ + rate_ * x);
+  if (n_ >= 2 && (std::abs(innovation) - o_.jump_tol_ticks) * span_ticks >
                      kRateSigmaNumerator_ticks * std::abs(x - back().x)) {
     ++c_.jumps;
     reset();
     return add(remote, local);
+  }
+  if (n_ >= 3) {
+    // The innovation against a line through n >= 3 pairs (two fix the line exactly, so their
+    // residual says nothing yet), normalised by its prediction factor.
+    const double dx = x - mean_x_;
+    const double r2 = innovation * innovation / (1 + inv_n_ + dx * dx * inv_sxx_);
+    if (res_n_ < kResidualMemory) ++res_n_;
+    res_var_ += (r2 - res_var_) / res_n_;
   }
   last_remote_ = remote;
   last_local_ = local;

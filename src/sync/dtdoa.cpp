@@ -12,12 +12,14 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <limits>
 #include <new>
 #include <stdexcept>
 
 #include "uwb/core/check.hpp"
 #include "uwb/core/constants.hpp"
 #include "uwb/core/ticks.hpp"
+#include "uwb/filter/chi_square.hpp"
 #include "uwb/solve/fixed_tdoa.hpp"
 #include "uwb/solve/tdoa.hpp"
 
@@ -83,6 +85,7 @@ void DtdoaCounters::add(const DtdoaCounters& o) {
   stale += o.stale;
   clock_resets += o.clock_resets;
   rejected_fixes += o.rejected_fixes;
+  inconsistent += o.inconsistent;
   cold_starts += o.cold_starts;
   track_gated += o.track_gated;
   track_reopened += o.track_reopened;
@@ -168,6 +171,8 @@ void validate(const DtdoaOptions& o, const Site& site) {
   if (!(o.max_speed_mps > 0)) fail("max_speed_mps", "must be > 0");
   if (!(o.max_rms_residual > 0)) fail("max_rms_residual", "must be > 0");
   if (!(o.max_pdop > 0)) fail("max_pdop", "must be > 0");
+  if (!(o.sigma_sync_bias_m >= 0 && std::isfinite(o.sigma_sync_bias_m))) fail("sigma_sync_bias_m", "must be >= 0");
+  if (!(o.consistency_alpha >= 0 && o.consistency_alpha < 1)) fail("consistency_alpha", "must be in [0, 1)");
   if (!(o.min_sync_span_s >= 0)) fail("min_sync_span_s", "must be >= 0");
   if (!(o.max_z_outside_m > 0)) fail("max_z_outside_m", "must be > 0");
   if (const std::string e = o.solver.validate(); !e.empty()) fail("solver." + e, "invalid");
@@ -257,7 +262,8 @@ struct DtdoaTag::Impl : detail::DtdoaHead {
   Vec3 last_p = Vec3::Zero();
   double last_t = 0;
   double last_cov_trace = 0;
-  double sigma2 = 0;  // sigma_m / sqrt 2
+  double var_frame_m2 = 0;  // sigma_m^2: one frame's arrival, and one clock fit pair's residual
+  double var_sync_bias_m2 = 0;  // sigma_sync_bias_m^2
   double z_min = 0, z_max = 0;  // the anchors' height range
   std::ptrdiff_t diff_ref = -1;  // the reference in `arrivals` of the cycle closed last, or -1
   mutable bool diffs_built = true;
@@ -267,6 +273,7 @@ struct DtdoaTag::Impl : detail::DtdoaHead {
   struct Arrival {
     double reduced;  // master ticks
     double t;
+    double var_m2;   // its variance (DtdoaOptions::sigma_m)
     int node;
     int parts;
   };
@@ -288,6 +295,9 @@ struct DtdoaTag::Impl : detail::DtdoaHead {
   // The tracking filter (options track): in 3-D, or over x, y with the height known.
   std::unique_ptr<filter::FixTracker<3>> track3;
   std::unique_ptr<filter::FixTracker<2>> track2;
+  // The consistency test's chi-square quantiles by degrees of freedom (consistency_alpha;
+  // infinity: off), up to the fixed-size solver's capacity (more: computed when met).
+  std::array<double, solve::kFixedTdoaCapacity + 1> chi2_gate{};
   bool debug = std::getenv("UWB_DTDOA_DEBUG") != nullptr;
 
   const DtdoaCounters& counters() const noexcept {
@@ -328,7 +338,9 @@ struct DtdoaTag::Impl : detail::DtdoaHead {
     UWB_CHECK(n <= 32767, "DtdoaTag: more than 32767 site anchors");
     n_anchors = static_cast<std::int16_t>(n);
     if (n > kInlineAnchors) heard_heap.assign(n, {});
-    sigma2 = o.sigma_m / std::sqrt(2.0);
+    var_frame_m2 = o.sigma_m * o.sigma_m;
+    var_sync_bias_m2 = o.sigma_sync_bias_m * o.sigma_sync_bias_m;
+    for (std::size_t dof = 0; dof < chi2_gate.size(); ++dof) chi2_gate[dof] = gate_of(static_cast<int>(dof));
     arrivals.set_capacity(n);
   }
 
@@ -401,8 +413,23 @@ struct DtdoaTag::Impl : detail::DtdoaHead {
     push(decode_inline(r, tx_index), out);
   }
 
-  /// One node's arrival sigma: sigma_m, or sigma_m / sqrt 2 with both of its frames.
-  double sigma_of(int parts) const { return parts == 2 ? sigma2 : o.sigma_m; }
+  /// A clock fit's pair variance [m^2] as its residuals show it (ClockTracker::residual_var),
+  /// once it has kMinResiduals of them and DtdoaOptions::measured_sigma; else `prior`.
+  /// Never below the quantisation of a pair's two stamps, 2 tick^2 / 12: without jitter to
+  /// dither them, floored stamps of two steady clocks follow the line so closely that the
+  /// residuals understate what an arrival's stamps carry.
+  double measured_var_m2(const ClockTracker& ck, double prior) const {
+    if (!o.measured_sigma || ck.residual_count() < kMinResiduals) return prior;
+    return std::max(ck.residual_var_ticks2(), kQuantisationVar_ticks2) * (kDwTick_m * kDwTick_m);
+  }
+  static constexpr int kMinResiduals = 16;
+  static constexpr double kQuantisationVar_ticks2 = 2.0 / 12.0;
+
+  /// The consistency test's threshold for `dof` degrees of freedom (infinity: no test).
+  double gate_of(int dof) const {
+    if (o.consistency_alpha <= 0 || dof <= 0) return std::numeric_limits<double>::infinity();
+    return filter::chi_square_quantile(1 - o.consistency_alpha, dof);
+  }
 
   /// The differences of the cycle closed last, as close() took them into `obs` (the same
   /// arithmetic, so the same values), with each pair's sigma.
@@ -412,12 +439,10 @@ struct DtdoaTag::Impl : detail::DtdoaHead {
       diffs.reserve(static_cast<std::size_t>(n_anchors));  // once: every anchor
       if (diff_ref >= 0) {
         const Arrival& r = arrivals[static_cast<std::size_t>(diff_ref)];
-        const double sr = sigma_of(r.parts);
         for (std::size_t a = 0; a < arrivals.size(); ++a) {
           if (static_cast<std::ptrdiff_t>(a) == diff_ref) continue;
           const Arrival& x = arrivals[a];
-          const double sx = sigma_of(x.parts);
-          diffs.push_back({x.t, r.node, x.node, (x.reduced - r.reduced) * kDwTick_m, std::sqrt(sx * sx + sr * sr)});
+          diffs.push_back({x.t, r.node, x.node, (x.reduced - r.reduced) * kDwTick_m, std::sqrt(x.var_m2 + r.var_m2)});
         }
       }
       diffs_built = true;
@@ -454,6 +479,10 @@ struct DtdoaTag::Impl : detail::DtdoaHead {
       return DtdoaEvent::kCycle;
     }
     const double inv_v_tag = 1.0 / tag_clock.rate();
+    const double rate_factor = tag_clock.rate_factor_per_tick2();
+    // One frame's arrival variance (DtdoaOptions::sigma_m), as the tag's own fit measures it
+    // once it has (measured_sigma).
+    const double var_frame = measured_var_m2(tag_clock, var_frame_m2);
     const int bits = o.tag_sync.bits;
     // Every node heard gives a "reduced arrival": the tag's RX interval (in master time, eq.
     // (2.42)) from a base frame of the cycle minus the node's TX time in master time since the
@@ -473,7 +502,7 @@ struct DtdoaTag::Impl : detail::DtdoaHead {
         ++c.no_sync;
         continue;
       }
-      double sum = 0;
+      double sum = 0, interval = 0;
       int parts = 0;
       for (std::size_t p = 0; p < 2; ++p) {
         if (!have(hk[p])) continue;
@@ -487,9 +516,19 @@ struct DtdoaTag::Impl : detail::DtdoaHead {
         const double tx = is_master ? static_cast<double>(signed_tick_diff(hk[p].tx, origin, bits))
                                     : ck.remote_since(origin, hk[p].tx) + tof_master_ticks[k];
         sum += rx - tx;
+        interval += rx;
         ++parts;
       }
-      arrivals.push_back({sum / parts, have(hk[0]) ? hk[0].t : hk[1].t, static_cast<int>(k), parts});
+      // The arrival's variance (DtdoaOptions::sigma_m): its frames' stamps and receptions,
+      // averaged; the anchor fit's prediction at its TX (one error for both frames, (2.40));
+      // the tag rate's error over the RX interval from the base frame ((2.42), (2.44)).
+      const double inv_parts = parts == 2 ? 0.5 : 1.0;
+      interval *= inv_parts;
+      double var = var_frame * (inv_parts + interval * interval * rate_factor);
+      if (is_master) var += var_sync_bias_m2;  // every anchor's common sync bias, as the master's
+      else
+        var += measured_var_m2(ck, var_frame) * ck.prediction_factor(have(hk[0]) ? hk[0].tx : hk[1].tx);
+      arrivals.push_back({sum * inv_parts, have(hk[0]) ? hk[0].t : hk[1].t, var, static_cast<int>(k), parts});
     }
     cycle = kNoCycle;
     if (arrivals.empty()) return DtdoaEvent::kCycle;
@@ -503,7 +542,7 @@ struct DtdoaTag::Impl : detail::DtdoaHead {
       if (arrivals[a].parts > arrivals[ref].parts) ref = a;
     }
     const Arrival& r = arrivals[ref];
-    const double sigma_ref = sigma_of(r.parts);
+    const double sigma_ref = std::sqrt(r.var_m2);
     TagScratch& sc = scratch();
     std::vector<solve::FixedTdoaObs>& obs = sc.obs;
     obs.clear();
@@ -512,7 +551,7 @@ struct DtdoaTag::Impl : detail::DtdoaHead {
       const Arrival& x = arrivals[a];
       const double ddiff = (x.reduced - r.reduced) * kDwTick_m;  // d(tag, x) - d(tag, ref)
       ++c.differences;
-      const double sx = sigma_of(x.parts);
+      const double sx = std::sqrt(x.var_m2);
       obs.push_back({site.anchors[static_cast<std::size_t>(x.node)].p_world, ddiff, sx});
     }
     diff_ref = static_cast<std::ptrdiff_t>(ref);
@@ -523,34 +562,39 @@ struct DtdoaTag::Impl : detail::DtdoaHead {
     const Vec3& p_ref = site.anchors[static_cast<std::size_t>(r.node)].p_world;
     // The last fix: a Newton step or two, the first one predicted by its linear model.
     const Vec3* start = have_fix ? &last_p : nullptr;
-    // Status, residual and (3-D) the mirror branch under a flat array.
-    const auto plausible = [&](const Solved& x) {
+    // Grades: 0 rejected (status, residual, PDoP, (3-D) the mirror branch under a flat
+    // array), 1 flagged (the consistency test: the whitened residual chi-square above its
+    // quantile at consistency_alpha, obs.size() - dim degrees of freedom), 2 ok.
+    const std::size_t dof = obs.size() - static_cast<std::size_t>(o.solver.dim);
+    const double gate = dof < chi2_gate.size() ? chi2_gate[dof] : gate_of(static_cast<int>(dof));
+    const auto grade = [&](const Solved& x) {
       const double rms = std::sqrt(x.cost / static_cast<double>(obs.size()));
-      if (x.status != SolveStatus::kOk || rms > o.max_rms_residual) return false;
-      if (pdop_of(x.cov.trace()) > o.max_pdop) return false;  // (a kOk covariance is finite)
-      return o.solver.dim != 3 || (x.p_world.z() >= z_min - o.max_z_outside_m &&
-                                   x.p_world.z() <= z_max + o.max_z_outside_m);
+      if (x.status != SolveStatus::kOk || rms > o.max_rms_residual) return 0;
+      if (pdop_of(x.cov.trace()) > o.max_pdop) return 0;  // (a kOk covariance is finite)
+      if (o.solver.dim == 3 && (x.p_world.z() < z_min - o.max_z_outside_m || x.p_world.z() > z_max + o.max_z_outside_m))
+        return 0;
+      return x.cost > gate ? 1 : 2;
     };
     Solved res = solve(p_ref, sigma_ref, start, sc);
-    bool ok = plausible(res);
-    if (!ok && start) {
+    int g = grade(res);
+    if (g < 2 && start) {
       // The warm start can sit in the wrong basin (a wrong fix taken, the tag moved on); the
       // closed form needs no start.
       Solved cold = solve(p_ref, sigma_ref, nullptr, sc);
-      if (plausible(cold)) {
+      if (const int gc = grade(cold); gc > g) {
         res = cold;
-        ok = true;
+        g = gc;
         ++c.cold_starts;
       }
     }
     const double cov_trace = res.cov.trace();
-    if (ok && have_fix && t_fix > last_t) {
+    if (g > 0 && have_fix && t_fix > last_t) {
       // A fix farther from the last than max_speed allows, plus four sigma of the two fixes'
-      // own noise, is rejected; three in a row mean the track itself was wrong.
+      // own noise, is rejected; three ok ones in a row mean the track itself was wrong.
       const double allowed = o.max_speed_mps * (t_fix - last_t) + 4 * std::sqrt(cov_trace + last_cov_trace);
-      if ((res.p_world - last_p).norm() > allowed && ++speed_rejects < 3) ok = false;
+      if ((res.p_world - last_p).norm() > allowed && (g == 1 || ++speed_rejects < 3)) g = 0;
     }
-    if (!ok) {
+    if (g == 0) {
       ++c.rejected_fixes;
       if (debug)
         std::fprintf(stderr, "reject %s t %.3f status %s rms %.2f pairs %zu p %.2f %.2f %.2f\n", id.c_str(),
@@ -559,6 +603,22 @@ struct DtdoaTag::Impl : detail::DtdoaHead {
                      res.p_world.y(), res.p_world.z());
       return DtdoaEvent::kCycle;
     }
+    ++c.fixes;
+    fix.t = t_fix;
+    fix.p_world = res.p_world;
+    fix.cov = res.cov;
+    fix.n_used = static_cast<int>(obs.size());
+    fix.iterations = res.iterations;
+    fix.pdop = pdop_of(cov_trace);
+    if (g == 1) {
+      // Flagged: written, but neither the start of the next solve, nor the speed gate's last
+      // fix, nor a measurement of the tracking filter.
+      ++c.inconsistent;
+      fix.status = SolveStatus::kInconsistent;
+      fix.tracked = false;
+      return DtdoaEvent::kFix;
+    }
+    fix.status = res.status;
     speed_rejects = 0;
     have_fix = true;
     if (res.lin && res.lin->valid) lin.assign(*res.lin);  // the accepted solve's (the last one run)
@@ -566,14 +626,6 @@ struct DtdoaTag::Impl : detail::DtdoaHead {
     last_p = res.p_world;
     last_t = t_fix;
     last_cov_trace = cov_trace;
-    ++c.fixes;
-    fix.t = t_fix;
-    fix.p_world = res.p_world;
-    fix.cov = res.cov;
-    fix.status = res.status;
-    fix.n_used = static_cast<int>(obs.size());
-    fix.iterations = res.iterations;
-    fix.pdop = pdop_of(cov_trace);
     if (o.track.enabled) {
       if (o.solver.dim == 3) track<3>(track3, fix);
       else track<2>(track2, fix);

@@ -63,6 +63,32 @@ class ClockTracker {
   /// Elapsed remote ticks for an elapsed local interval of `local_ticks`.
   double remote_interval(double local_ticks) const noexcept { return local_ticks * inv_rate_; }
 
+  /// The fit's own uncertainty, as multiples of the variance sigma^2 of one pair's residual
+  /// (the jitter of its two stamps and the channel of its reception), for a least-squares line
+  /// through the window's n pairs, mean remote time x_bar, S_xx = sum (x_i - x_bar)^2:
+  /// the prediction at the event the local clock stamped `local` has variance
+  /// sigma^2 (1/n + (x - x_bar)^2 / S_xx) (what remote_since() carries from the fit: the
+  /// offset (2.37)-(2.38) and rate (2.35) errors of the thesis, for the windowed fit) ...
+  /// Precondition: ready().
+  double prediction_factor(std::int64_t local) const noexcept {
+    const double y = last_y_ + static_cast<double>(diff(local, last_local_));
+    const double dx = (y - intercept_) * inv_rate_ - mean_x_;
+    return inv_n_ + dx * dx * inv_sxx_;
+  }
+  /// ... and the rate has variance sigma^2 / S_xx [1/ticks^2]: an interval of I ticks converted
+  /// by the rate is off by I^2 sigma^2 / S_xx (the tag's rate of (2.42)). Precondition: ready().
+  double rate_factor_per_tick2() const noexcept { return inv_sxx_; }
+  /// sigma^2 as the pairs show it [ticks^2]: the mean square of each new pair's residual
+  /// against the fit before it, r^2 / (1 + prediction factor there) (the innovation's variance
+  /// is sigma^2 (1 + 1/n + (x - x_bar)^2 / S_xx)), averaged over the last ~kResidualMemory
+  /// pairs (exponentially; a plain mean until then). Pairs that restarted the fit (a jump) are
+  /// not in it; a restart keeps it (the stamps and the channel did not change). 0 until
+  /// residual_count() > 0.
+  double residual_var_ticks2() const noexcept { return res_var_; }
+  /// Pairs in residual_var_ticks2() (saturates at kResidualMemory).
+  int residual_count() const noexcept { return res_n_; }
+  static constexpr int kResidualMemory = 64;
+
   const ClockTrackerCounters& counters() const noexcept { return c_; }
   void reset();
 
@@ -113,6 +139,9 @@ class ClockTracker {
   int n_ = 0;
   double rate_ = 1, intercept_ = 0;  // y = intercept + rate x
   double inv_rate_ = 1;              // 1 / rate_
+  double mean_x_ = 0, inv_n_ = 1, inv_sxx_ = 0;  // the window's mean remote, 1 / n, 1 / S_xx
+  double res_var_ = 0;  // residual_var_ticks2()
+  int res_n_ = 0;       // residual_count()
   ClockTrackerCounters c_;
   Ring ring_;  // last: 1 kB, of which a pair reads the two ends
 };

@@ -56,9 +56,44 @@ struct DtdoaOptions {
   /// A clock fit is used once its pairs span this long: a rate from two frames 1.1 ms apart
   /// is off by a tick / 1.1 ms = 1.4e-8, i.e. 6 cm over a 15 ms cycle, before any jitter.
   double min_sync_span_s = 0.05;
-  /// Sigma of one node's arrival [m] (a difference: sqrt 2 this). Four stamps of 0.45 ns
-  /// jitter (thesis 2.5.2) make c sigma_eta sqrt 2 = 0.19 m per difference, i.e. 0.135 m here.
-  double sigma_m = 0.135;
+  /// Sigma of one node's arrival from one frame [m]: the node's TX stamp, the tag's RX stamp
+  /// (sigma_eta 0.45 ns each, thesis 2.5.2: c sigma_eta = 0.135 m) and the channel's
+  /// first-path error of the reception (4.5 cm per reception: the DWM1001 line-of-sight fit of
+  /// model/channel_defaults.hpp, which the simulator's default channel draws):
+  /// sqrt(2 (0.135)^2 + 0.045^2) = 0.196 m. A clock fit's pair is the same three errors (a TX
+  /// stamp, an RX stamp, a reception), so this is also the sigma of one pair's residual in the
+  /// anchor-master and tag-master fits. The variance of a node's arrival in a cycle is then
+  /// (thesis 2.5.1, eqs. (2.40)-(2.46) for our estimator, dtdoa_uncertainty.hpp):
+  ///     sigma_m^2 / P                         its P = 1 or 2 frames averaged (stamps, channel)
+  ///   + sigma_m^2 (1/n + (x - x_bar)^2/S_xx)  the anchor-master fit's prediction at its TX
+  ///                                           (ClockTracker::prediction_factor; not the master)
+  ///   + sigma_m^2 I^2 / S_xx                  the tag-master rate over its RX interval I
+  /// and a difference's is the sum of its two nodes' (the reference's shared, as the solver's
+  /// noise model has it). The fix's covariance is the solver's (J^T C^-1 J)^-1 with these.
+  double sigma_m = 0.196;
+  /// Take sigma_m from the clock fits as the channel really behaves: a fit's pair has the
+  /// composition of one frame's arrival, and each new pair's residual against the fit before
+  /// it measures that variance (ClockTracker::residual_var_ticks2, the last ~64 pairs). The tag's
+  /// own fit (master frames at the tag: the master's TX stamp, the tag's RX stamp, the
+  /// master-tag channel) then gives every arrival's frame variance and each anchor's fit its
+  /// own prediction's; sigma_m is the value until a fit has 16 residuals, and the unit of the
+  /// PDoP. Off: sigma_m always.
+  bool measured_sigma = true;
+  /// Sigma [m] of the bias every anchor's clock fit carries alike: the first-path delay of the
+  /// anchor's receptions of the master's frames beyond the known master-anchor flight (2.34),
+  /// which makes each anchor's TX in master time early by it, so every anchor's arrival late by
+  /// it against the master's. Common to all anchors, it is no noise to average and no offset
+  /// the position can absorb; modelled as an error of that sigma on the master's arrival (the
+  /// same covariance for the differences, whichever node is the reference). Default: the
+  /// line-of-sight range bias of uncalibrated DWM1001 modules (9.3 cm at short range,
+  /// model/channel_defaults.hpp); 0 for anchors whose antenna delays are calibrated.
+  double sigma_sync_bias_m = 0.09;
+  /// False-alarm rate of the fix's consistency test: a fix whose whitened residual
+  /// chi-square (the solver's cost, n_used - dim degrees of freedom) is above the chi-square
+  /// quantile of 1 - consistency_alpha has status kInconsistent: written flagged, not `ok`, and
+  /// neither the tag's last fix (start, speed gate) nor a measurement of the tracking filter.
+  /// A consistent fix is flagged with this probability. 0 turns the test off.
+  double consistency_alpha = 1e-3;
   /// dim, known height, iterations. The step tolerance defaults to 0.1 mm, not the solver's
   /// 1 nm: a DW1000 tick is 4.7 mm of light, and Newton's last step squares the error. In
   /// uwb_dtdoa_rate (200 tags, 5 s) the fixes are then within 0.3 um of those solved to a 1 nm
@@ -97,6 +132,7 @@ struct DtdoaCounters {
   std::uint64_t stale = 0;            ///< frames of a cycle already closed
   std::uint64_t clock_resets = 0;     ///< clock trackers restarted (jump, reboot, long gap)
   std::uint64_t rejected_fixes = 0;   ///< solver status not ok, residual, height or speed gate
+  std::uint64_t inconsistent = 0;     ///< fixes written with status kInconsistent (of `fixes`)
   std::uint64_t cold_starts = 0;      ///< fixes recovered by a closed-form start after the
                                       ///< warm-started solve failed the gates
   std::uint64_t track_gated = 0;      ///< fixes the tracking filter's gate held out
@@ -127,6 +163,7 @@ struct DtdoaFix {
   double t = 0;                   ///< the cycle's first frame heard [s, stream time]
   Vec3 p_world = Vec3::Zero();    ///< in 2-D: z = the known height
   Mat3 cov = Mat3::Zero();        ///< [m^2]; unsolved rows / columns zero
+  /// kOk, or kInconsistent: the residuals failed the consistency test (consistency_alpha)
   SolveStatus status = SolveStatus::kOk;
   int n_used = 0;                 ///< differences solved
   int iterations = 0;             ///< solver iterations
