@@ -92,7 +92,7 @@ std::vector<std::pair<const char*, std::uint64_t>> anomaly_counts(const uwb::syn
           {"no_master", c.no_master},       {"unknown_sender", c.unknown_sender},
           {"duplicates", c.duplicates},     {"stale", c.stale},
           {"clock_resets", c.clock_resets}, {"rejected_fixes", c.rejected_fixes},
-          {"cold_starts", c.cold_starts}};
+          {"cold_starts", c.cold_starts},   {"inconsistent", c.inconsistent}};
 }
 
 std::uint64_t anomaly_total(const uwb::sync::DtdoaCounters& c) {
@@ -260,6 +260,9 @@ int run_demo(const DemoArgs& a) {
   uwb::solve::TrackErrorOptions eo;
   eo.edge = uwb::solve::TruthEdge::kDrop;
   std::vector<double> all2, all3;
+  // Per scored fix: its error against its own covariance; the fixes written ok, and all of them
+  // (with those flagged inconsistent).
+  std::vector<double> nees2, nees3, nees2_all;
   std::vector<uwb::io::TagSummary> summaries;
   std::vector<uwb::io::Anomaly> anomalies;
   std::size_t n_fixes = 0, n_unscored = 0;
@@ -268,6 +271,16 @@ int run_demo(const DemoArgs& a) {
     tr.err = uwb::solve::track_error(tr.truth, tr.fixes, eo);
     all2.insert(all2.end(), tr.err.err_2d_m.begin(), tr.err.err_2d_m.end());
     all3.insert(all3.end(), tr.err.err_3d_m.begin(), tr.err.err_3d_m.end());
+    for (std::size_t i = 0; i < tr.err.index.size(); ++i) {
+      const uwb::PositionRecord& f = tr.fixes[tr.err.index[i]];
+      const uwb::Vec3 e = uwb::Vec3(f.x, f.y, f.z) - tr.err.truth[i];
+      const uwb::Mat3 cov = uwb::unpack_cov(f.cov);
+      const double q = uwb::solve::position_nees(e, cov, 2);
+      nees2_all.push_back(q);
+      if (f.status != "ok") continue;
+      nees2.push_back(q);
+      if (!a.height_m) nees3.push_back(uwb::solve::position_nees(e, cov, 3));
+    }
     n_fixes += tr.fixes.size();
     n_unscored += tr.err.n_dropped;
     uwb::io::TagSummary g;
@@ -286,6 +299,8 @@ int run_demo(const DemoArgs& a) {
         if (n) anomalies.push_back({id, kind, static_cast<std::int64_t>(n)});
   }
   const uwb::solve::ErrorStats o2 = uwb::solve::error_stats(all2), o3 = uwb::solve::error_stats(all3);
+  const uwb::solve::NeesStats q2 = uwb::solve::nees_stats(nees2, 2), q3 = uwb::solve::nees_stats(nees3, 3);
+  const uwb::solve::NeesStats q2_all = uwb::solve::nees_stats(nees2_all, 2);
   const uwb::sync::DtdoaCounters tot = engine.totals();
   const double avail = cycles > 0 ? static_cast<double>(n_fixes) /
                                         (static_cast<double>(cycles) * static_cast<double>(tag_ids.size()))
@@ -318,6 +333,14 @@ int run_demo(const DemoArgs& a) {
     store.set_summary("rmse_3d_m", o3.rmse);
     store.set_summary("p95_2d_m", o2.p95);
     store.set_summary("p95_3d_m", o3.p95);
+    store.set_summary("nees_2d_mean", q2.mean);
+    store.set_summary("nees_2d_outside_997", q2.outside);
+    store.set_summary("inconsistent_fixes", static_cast<double>(q2_all.n - q2.n));
+    store.set_summary("nees_2d_mean_with_inconsistent", q2_all.mean);
+    if (!a.height_m) {
+      store.set_summary("nees_3d_mean", q3.mean);
+      store.set_summary("nees_3d_outside_997", q3.outside);
+    }
     for (const auto& [kind, n] : anomaly_counts(tot)) store.set_summary(std::string("anomalies.") + kind, static_cast<double>(n));
   }
   {
@@ -356,6 +379,15 @@ int run_demo(const DemoArgs& a) {
   std::printf("demo: overall RMSE 2-D %.3f m, 3-D %.3f m; 95th percentile 2-D %.3f m, 3-D %.3f m; "
               "max 2-D %.3f m, 3-D %.3f m\n",
               o2.rmse, o3.rmse, o2.p95, o3.p95, o2.max, o3.max);
+  // The covariances against the truth (docs/validation.md): a calibrated covariance gives a
+  // mean NEES of its dimension and 0.3 % of fixes outside their own 99.7 % ellipse.
+  std::printf("demo: covariance of the %zu ok fixes: 2-D NEES mean %.2f (calibrated: 2), %.2f %% outside their "
+              "99.7 %% ellipse (calibrated: 0.3 %%)", q2.n, q2.mean, 100 * q2.outside);
+  if (!a.height_m)
+    std::printf("; 3-D NEES mean %.2f (3), %.2f %% outside the 99.7 %% ellipsoid", q3.mean, 100 * q3.outside);
+  std::printf("\ndemo: %zu fixes flagged inconsistent (%.2f %%); with them, 2-D NEES mean %.2f, %.2f %% outside\n",
+              q2_all.n - q2.n, q2_all.n ? 100.0 * static_cast<double>(q2_all.n - q2.n) / static_cast<double>(q2_all.n) : 0.0,
+              q2_all.mean, 100 * q2_all.outside);
   std::printf("demo: anomalies detected:");
   for (const auto& [kind, n] : anomaly_counts(tot)) std::printf(" %s %llu", kind, static_cast<unsigned long long>(n));
   std::printf(" (of %llu frames, %llu cycles)\n", static_cast<unsigned long long>(tot.frames),
