@@ -169,7 +169,11 @@ TEST(Dtdoa, DecodeFrameReadsEveryPayloadShapeAlike) {
 
 TEST(Dtdoa, NoiseFreeFixesWithinOneMillimetre) {
   const sim::Scenario s = lab("ideal", 0, 2, 7);
-  const Score sc = run(s, simulate(s));
+  // The ideal channel has no sync bias to weight for (sigma_sync_bias_m's default is the
+  // DWM1001's 9 cm; with it these fixes are weighted as if there were one: RMSE 6.1 mm).
+  DtdoaOptions o;
+  o.sigma_sync_bias_m = 0;
+  const Score sc = run(s, simulate(s), o);
   const double cycles = 3 * std::floor((2 - 1e-3) / kCycle_s);
   std::printf("noise-free: %zu fixes of %.0f cycles, mean error (bias) %.2f mm, RMSE %.2f mm, "
               "worst %.2f mm\n", sc.fixes, cycles, sc.worst_bias * 1e3, sc.rmse * 1e3, sc.worst * 1e3);
