@@ -79,9 +79,6 @@ void ClockTracker::reset() {
   rate_ = 1;
   inv_rate_ = 1;
   intercept_ = 0;
-  mean_x_ = 0;
-  inv_n_ = 1;
-  inv_sxx_ = 0;
 }
 
 [[gnu::always_inline]] inline void ClockTracker::refit() {
@@ -92,9 +89,6 @@ void ClockTracker::reset() {
   rate_ = vxx > 0 ? vxy / vxx : 1.0;
   inv_rate_ = 1.0 / rate_;
   intercept_ = (my + ref_y_) - rate_ * (mx + ref_x_);
-  mean_x_ = mx + ref_x_;
-  inv_n_ = 1.0 / n;
-  inv_sxx_ = vxx > 0 ? 1.0 / vxx : 0.0;
 }
 
 bool ClockTracker::add(std::int64_t remote, std::int64_t local) {
@@ -140,12 +134,14 @@ bool ClockTracker::add(std::int64_t remote, std::int64_t local) {
     return add(remote, local);
   }
   if (n_ >= 3) {
-    // The innovation against a line through n >= 3 pairs (two fix the line exactly, so their
-    // residual says nothing yet), normalised by its prediction factor.
-    const double dx = x - mean_x_;
-    const double r2 = innovation * innovation / (1 + inv_n_ + dx * dx * inv_sxx_);
-    if (res_n_ < kResidualMemory) ++res_n_;
-    res_var_ += (r2 - res_var_) / res_n_;
+    // The innovation against the line through the n >= 3 pairs before it, normalised by its
+    // variance factor 1 + 1/n + dx^2/S_xx = (n S_xx + S_xx + n dx^2) / (n S_xx).
+    const double n = static_cast<double>(n_), mx = sx_ / n;
+    const double vxx = sxx_ - n * mx * mx, dx = x - (mx + ref_x_);
+    const double r2 = innovation * innovation * (n * vxx) / (n * vxx + vxx + n * dx * dx);
+    double w = 1.0 / kResidualMemory;
+    if (res_n_ < kResidualMemory) w = 1.0 / ++res_n_;
+    if (std::isfinite(r2)) res_var_ += (r2 - res_var_) * w;
   }
   last_remote_ = remote;
   last_local_ = local;

@@ -172,6 +172,7 @@ void validate(const DtdoaOptions& o, const Site& site) {
   if (!(o.max_rms_residual > 0)) fail("max_rms_residual", "must be > 0");
   if (!(o.max_pdop > 0)) fail("max_pdop", "must be > 0");
   if (!(o.sigma_sync_bias_m >= 0 && std::isfinite(o.sigma_sync_bias_m))) fail("sigma_sync_bias_m", "must be >= 0");
+  if (!(o.sigma_bias_per_m >= 0 && std::isfinite(o.sigma_bias_per_m))) fail("sigma_bias_per_m", "must be >= 0");
   if (!(o.consistency_alpha >= 0 && o.consistency_alpha < 1)) fail("consistency_alpha", "must be in [0, 1)");
   if (!(o.min_sync_span_s >= 0)) fail("min_sync_span_s", "must be >= 0");
   if (!(o.max_z_outside_m > 0)) fail("max_z_outside_m", "must be > 0");
@@ -190,11 +191,12 @@ void validate(const DtdoaOptions& o, const Site& site) {
 }
 
 DtdoaAnchorClocks::DtdoaAnchorClocks(std::size_t anchors, const ClockTrackerOptions& opts)
-    : clocks_(anchors, ClockTracker(opts)), last_seq_(anchors, -1) {}
+    : clocks_(anchors, ClockTracker(opts)), last_seq_(anchors, -1), memo_(anchors) {}
 
 std::uint64_t DtdoaAnchorClocks::fit(int k, const DtdoaFrame& f) {
   const auto i = static_cast<std::size_t>(k);
   last_seq_[i] = f.m_seq;
+  memo_[i].tx = -1;
   ClockTracker& ck = clocks_[i];
   const std::uint64_t before = resets(ck);
   ck.add(f.m_tx1, f.m_rx1);
@@ -215,6 +217,22 @@ struct TagScratch {
   solve::FixedTdoaLinearization<> lin;
   std::vector<solve::FixedTdoaObs> obs;  // against the cycle's reference (grows once, then kept)
   DtdoaFix fix;  // close fills every field emit reads whenever it returns kFix
+  // The consistency test's chi-square quantiles of 1 - alpha by degrees of freedom, for the
+  // alpha asked last (a thread's tags share one table: one cache line, not one per tag).
+  double gates_alpha = -1;
+  std::array<double, solve::kFixedTdoaCapacity + 1> gates{};
+  /// The test's threshold for `dof` degrees of freedom (infinity: no test, alpha 0 or dof 0).
+  double gate(double alpha, std::size_t dof) {
+    if (alpha != gates_alpha) {
+      gates_alpha = alpha;
+      for (std::size_t k = 0; k < gates.size(); ++k) gates[k] = quantile(alpha, k);
+    }
+    return dof < gates.size() ? gates[dof] : quantile(alpha, dof);
+  }
+  static double quantile(double alpha, std::size_t dof) {
+    if (alpha <= 0 || dof == 0) return std::numeric_limits<double>::infinity();
+    return filter::chi_square_quantile(1 - alpha, static_cast<int>(dof));
+  }
 };
 TagScratch& scratch() {
   thread_local TagScratch s;
@@ -264,6 +282,7 @@ struct DtdoaTag::Impl : detail::DtdoaHead {
   double last_cov_trace = 0;
   double var_frame_m2 = 0;  // sigma_m^2: one frame's arrival, and one clock fit pair's residual
   double var_sync_bias_m2 = 0;  // sigma_sync_bias_m^2
+  double bias2_per_m2 = 0;      // sigma_bias_per_m^2
   double z_min = 0, z_max = 0;  // the anchors' height range
   std::ptrdiff_t diff_ref = -1;  // the reference in `arrivals` of the cycle closed last, or -1
   mutable bool diffs_built = true;
@@ -273,9 +292,9 @@ struct DtdoaTag::Impl : detail::DtdoaHead {
   struct Arrival {
     double reduced;  // master ticks
     double t;
-    double var_m2;   // its variance (DtdoaOptions::sigma_m)
-    int node;
-    int parts;
+    float var_m2;    // its variance (DtdoaOptions::sigma_m; a float keeps the entry 24 bytes)
+    std::int16_t node;
+    std::int8_t parts;
   };
   detail::InlineArray<Arrival, kInlineAnchors> arrivals;
   // The fixed-size solver's linear model at last_p (FixedTdoa::solve(Linearization)), for the
@@ -295,9 +314,6 @@ struct DtdoaTag::Impl : detail::DtdoaHead {
   // The tracking filter (options track): in 3-D, or over x, y with the height known.
   std::unique_ptr<filter::FixTracker<3>> track3;
   std::unique_ptr<filter::FixTracker<2>> track2;
-  // The consistency test's chi-square quantiles by degrees of freedom (consistency_alpha;
-  // infinity: off), up to the fixed-size solver's capacity (more: computed when met).
-  std::array<double, solve::kFixedTdoaCapacity + 1> chi2_gate{};
   bool debug = std::getenv("UWB_DTDOA_DEBUG") != nullptr;
 
   const DtdoaCounters& counters() const noexcept {
@@ -340,7 +356,7 @@ struct DtdoaTag::Impl : detail::DtdoaHead {
     if (n > kInlineAnchors) heard_heap.assign(n, {});
     var_frame_m2 = o.sigma_m * o.sigma_m;
     var_sync_bias_m2 = o.sigma_sync_bias_m * o.sigma_sync_bias_m;
-    for (std::size_t dof = 0; dof < chi2_gate.size(); ++dof) chi2_gate[dof] = gate_of(static_cast<int>(dof));
+    bias2_per_m2 = o.sigma_bias_per_m * o.sigma_bias_per_m;
     arrivals.set_capacity(n);
   }
 
@@ -425,11 +441,6 @@ struct DtdoaTag::Impl : detail::DtdoaHead {
   static constexpr int kMinResiduals = 16;
   static constexpr double kQuantisationVar_ticks2 = 2.0 / 12.0;
 
-  /// The consistency test's threshold for `dof` degrees of freedom (infinity: no test).
-  double gate_of(int dof) const {
-    if (o.consistency_alpha <= 0 || dof <= 0) return std::numeric_limits<double>::infinity();
-    return filter::chi_square_quantile(1 - o.consistency_alpha, dof);
-  }
 
   /// The differences of the cycle closed last, as close() took them into `obs` (the same
   /// arithmetic, so the same values), with each pair's sigma.
@@ -442,7 +453,7 @@ struct DtdoaTag::Impl : detail::DtdoaHead {
         for (std::size_t a = 0; a < arrivals.size(); ++a) {
           if (static_cast<std::ptrdiff_t>(a) == diff_ref) continue;
           const Arrival& x = arrivals[a];
-          diffs.push_back({x.t, r.node, x.node, (x.reduced - r.reduced) * kDwTick_m, std::sqrt(x.var_m2 + r.var_m2)});
+          diffs.push_back({x.t, r.node, x.node, (x.reduced - r.reduced) * kDwTick_m, std::sqrt(static_cast<double>(x.var_m2) + r.var_m2)});
         }
       }
       diffs_built = true;
@@ -525,10 +536,18 @@ struct DtdoaTag::Impl : detail::DtdoaHead {
       const double inv_parts = parts == 2 ? 0.5 : 1.0;
       interval *= inv_parts;
       double var = var_frame * (inv_parts + interval * interval * rate_factor);
+      // The channel's bias that grows with distance: the tag's reception (at the last fix) and
+      // the anchor's of the master's frames (at their known distance).
+      if (have_fix) var += bias2_per_m2 * (last_p - site.anchors[k].p_world).squaredNorm();
       if (is_master) var += var_sync_bias_m2;  // every anchor's common sync bias, as the master's
-      else
-        var += measured_var_m2(ck, var_frame) * ck.prediction_factor(have(hk[0]) ? hk[0].tx : hk[1].tx);
-      arrivals.push_back({sum * inv_parts, have(hk[0]) ? hk[0].t : hk[1].t, var, static_cast<int>(k), parts});
+      else {
+        const double d_km = tof_master_ticks[k] * kDwTick_m;
+        var += bias2_per_m2 * d_km * d_km;
+      }
+      if (!is_master)
+        var += measured_var_m2(ck, var_frame) * clocks->prediction_factor(k, have(hk[0]) ? hk[0].tx : hk[1].tx);
+      arrivals.push_back({sum * inv_parts, have(hk[0]) ? hk[0].t : hk[1].t, static_cast<float>(var),
+                          static_cast<std::int16_t>(k), static_cast<std::int8_t>(parts)});
     }
     cycle = kNoCycle;
     if (arrivals.empty()) return DtdoaEvent::kCycle;
@@ -542,7 +561,7 @@ struct DtdoaTag::Impl : detail::DtdoaHead {
       if (arrivals[a].parts > arrivals[ref].parts) ref = a;
     }
     const Arrival& r = arrivals[ref];
-    const double sigma_ref = std::sqrt(r.var_m2);
+    const double sigma_ref = std::sqrt(static_cast<double>(r.var_m2));
     TagScratch& sc = scratch();
     std::vector<solve::FixedTdoaObs>& obs = sc.obs;
     obs.clear();
@@ -551,7 +570,7 @@ struct DtdoaTag::Impl : detail::DtdoaHead {
       const Arrival& x = arrivals[a];
       const double ddiff = (x.reduced - r.reduced) * kDwTick_m;  // d(tag, x) - d(tag, ref)
       ++c.differences;
-      const double sx = std::sqrt(x.var_m2);
+      const double sx = std::sqrt(static_cast<double>(x.var_m2));
       obs.push_back({site.anchors[static_cast<std::size_t>(x.node)].p_world, ddiff, sx});
     }
     diff_ref = static_cast<std::ptrdiff_t>(ref);
@@ -566,7 +585,7 @@ struct DtdoaTag::Impl : detail::DtdoaHead {
     // array), 1 flagged (the consistency test: the whitened residual chi-square above its
     // quantile at consistency_alpha, obs.size() - dim degrees of freedom), 2 ok.
     const std::size_t dof = obs.size() - static_cast<std::size_t>(o.solver.dim);
-    const double gate = dof < chi2_gate.size() ? chi2_gate[dof] : gate_of(static_cast<int>(dof));
+    const double gate = sc.gate(o.consistency_alpha, dof);
     const auto grade = [&](const Solved& x) {
       const double rms = std::sqrt(x.cost / static_cast<double>(obs.size()));
       if (x.status != SolveStatus::kOk || rms > o.max_rms_residual) return 0;

@@ -169,10 +169,12 @@ TEST(Dtdoa, DecodeFrameReadsEveryPayloadShapeAlike) {
 
 TEST(Dtdoa, NoiseFreeFixesWithinOneMillimetre) {
   const sim::Scenario s = lab("ideal", 0, 2, 7);
-  // The ideal channel has no sync bias to weight for (sigma_sync_bias_m's default is the
-  // DWM1001's 9 cm; with it these fixes are weighted as if there were one: RMSE 6.1 mm).
+  // The ideal channel has no bias to weight for (sigma_sync_bias_m's and sigma_bias_per_m's
+  // defaults are the DWM1001's; with them these fixes are weighted as if there were one:
+  // RMSE 6.1 mm, worst 19.8 mm).
   DtdoaOptions o;
   o.sigma_sync_bias_m = 0;
+  o.sigma_bias_per_m = 0;
   const Score sc = run(s, simulate(s), o);
   const double cycles = 3 * std::floor((2 - 1e-3) / kCycle_s);
   std::printf("noise-free: %zu fixes of %.0f cycles, mean error (bias) %.2f mm, RMSE %.2f mm, "
@@ -629,12 +631,14 @@ TEST(Dtdoa, AnEnginesTagsInItsArenaGiveTheFixesOfTagsOfTheirOwn) {
 
 // A warm start from the last fix can land in the wrong basin (in 3-D under this array, the
 // mirror branch below the floor). Those cycles are solved again from the closed form. Many
-// static tags in 3-D with the hanyang channel, over six seeds: such cycles are rare (seed 4
-// holds one, a tag in A4's corner), so a broken restart shows as no cold start at all; and no
-// seed loses more than 0.5 % of its fixes to the gates.
+// static tags in 3-D with the hanyang channel, over six seeds: such cycles are rare (seed 24
+// holds one), so a broken restart shows as no cold start at all; and no seed loses more than
+// 0.5 % of its fixes to the gates. (Seeds 1-6 until the fixes were weighted with the channel's
+// bias (DtdoaOptions::sigma_sync_bias_m, sigma_bias_per_m): seed 4's one cycle in A4's corner
+// then stays in the right basin, and seeds 1-23 have none.)
 TEST(Dtdoa, AWarmStartInTheWrongBasinIsRetriedFromTheClosedForm) {
   std::uint64_t cold = 0;
-  for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+  for (std::uint64_t seed = 19; seed <= 24; ++seed) {
     SCOPED_TRACE("seed " + std::to_string(seed));
     sim::Scenario s = lab("hanyang", 0.45e-9, 2, seed);
     sim::Rng rng(seed, "tags");

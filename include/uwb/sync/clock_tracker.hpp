@@ -71,13 +71,17 @@ class ClockTracker {
   /// offset (2.37)-(2.38) and rate (2.35) errors of the thesis, for the windowed fit) ...
   /// Precondition: ready().
   double prediction_factor(std::int64_t local) const noexcept {
+    const double n = static_cast<double>(n_), mx = sx_ / n;
     const double y = last_y_ + static_cast<double>(diff(local, last_local_));
-    const double dx = (y - intercept_) * inv_rate_ - mean_x_;
-    return inv_n_ + dx * dx * inv_sxx_;
+    const double dx = (y - intercept_) * inv_rate_ - (mx + ref_x_);
+    return (sxx_ - n * mx * mx + n * dx * dx) / (n * (sxx_ - n * mx * mx));
   }
   /// ... and the rate has variance sigma^2 / S_xx [1/ticks^2]: an interval of I ticks converted
   /// by the rate is off by I^2 sigma^2 / S_xx (the tag's rate of (2.42)). Precondition: ready().
-  double rate_factor_per_tick2() const noexcept { return inv_sxx_; }
+  double rate_factor_per_tick2() const noexcept {
+    const double n = static_cast<double>(n_), mx = sx_ / n;
+    return 1.0 / (sxx_ - n * mx * mx);
+  }
   /// sigma^2 as the pairs show it [ticks^2]: the mean square of each new pair's residual
   /// against the fit before it, r^2 / (1 + prediction factor there) (the innovation's variance
   /// is sigma^2 (1 + 1/n + (x - x_bar)^2 / S_xx)), averaged over the last ~kResidualMemory
@@ -129,21 +133,22 @@ class ClockTracker {
   void pop_front() noexcept;
   // Running sums over the window, relative to (ref_x_, ref_y_), so a refit costs O(1); they
   // are rebuilt from the window every kRebuildEvery removals to shed rounding.
+  // (What add() touches fills the tracker's first four cache lines with the ring's header;
+  // the origin, read by local_of() only, is after the ring.)
   double ref_x_ = 0, ref_y_ = 0, sx_ = 0, sy_ = 0, sxx_ = 0, sxy_ = 0;
   int removed_ = 0;
+  int res_n_ = 0;       // residual_count()
   static constexpr int kRebuildEvery = 256;
   void rebuild_sums();
-  std::int64_t origin_remote_ = 0, origin_local_ = 0;  // wrapped stamps of the origin
   std::int64_t last_remote_ = 0, last_local_ = 0;      // wrapped stamps of the newest pair
   double last_x_ = 0, last_y_ = 0;                     // unwrapped of the newest pair
   int n_ = 0;
   double rate_ = 1, intercept_ = 0;  // y = intercept + rate x
   double inv_rate_ = 1;              // 1 / rate_
-  double mean_x_ = 0, inv_n_ = 1, inv_sxx_ = 0;  // the window's mean remote, 1 / n, 1 / S_xx
   double res_var_ = 0;  // residual_var_ticks2()
-  int res_n_ = 0;       // residual_count()
   ClockTrackerCounters c_;
-  Ring ring_;  // last: 1 kB, of which a pair reads the two ends
+  Ring ring_;  // 1 kB, of which a pair reads the two ends
+  std::int64_t origin_remote_ = 0, origin_local_ = 0;  // wrapped stamps of the origin
 };
 
 }  // namespace uwb::sync

@@ -88,6 +88,13 @@ struct DtdoaOptions {
   /// line-of-sight range bias of uncalibrated DWM1001 modules (9.3 cm at short range,
   /// model/channel_defaults.hpp); 0 for anchors whose antenna delays are calibrated.
   double sigma_sync_bias_m = 0.09;
+  /// Sigma of the part of the channel's first-path bias that grows with distance, per metre
+  /// of a reception (b1 of beta(rho) = b0 + b1 rho, thesis eq. (3.2)): it differs from anchor
+  /// to anchor, so it enters each node's arrival, (b1 rho)^2 for the tag's reception at the
+  /// distance from the last fix and for the anchor's reception of the master's frames at their
+  /// known distance. Default: the DWM1001 line-of-sight fit's 4.2 mm/m
+  /// (model/channel_defaults.hpp); 0 turns it off.
+  double sigma_bias_per_m = 0.0042;
   /// False-alarm rate of the fix's consistency test: a fix whose whitened residual
   /// chi-square (the solver's cost, n_used - dim degrees of freedom) is above the chi-square
   /// quantile of 1 - consistency_alpha has status kInconsistent: written flagged, not `ok`, and
@@ -204,11 +211,26 @@ class DtdoaAnchorClocks {
   }
   const ClockTracker& operator[](std::size_t k) const { return clocks_[k]; }
   std::size_t size() const noexcept { return clocks_.size(); }
+  /// clocks_[k].prediction_factor(tx_ticks), kept for the last TX stamp asked until the next
+  /// relay changes the fit: every tag of an engine hears the same frame, so one computes it.
+  double prediction_factor(std::size_t k, std::int64_t tx_ticks) {
+    Memo& m = memo_[k];
+    if (m.tx != tx_ticks) {
+      m.tx = tx_ticks;
+      m.factor = clocks_[k].prediction_factor(tx_ticks);
+    }
+    return m.factor;
+  }
 
  private:
   std::uint64_t fit(int k, const DtdoaFrame& f);  // a relay not fitted yet
   std::vector<ClockTracker> clocks_;
   std::vector<std::int64_t> last_seq_;
+  struct Memo {
+    std::int64_t tx = -1;  // -1: none (a fit changed since)
+    double factor = 0;
+  };
+  std::vector<Memo> memo_;
 };
 
 namespace detail {
