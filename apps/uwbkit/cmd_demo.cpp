@@ -218,7 +218,7 @@ int run_demo(const DemoArgs& a) {
   const std::uint64_t seed = a.seed.value_or(s.seed);
   if (!a.quiet)
     std::printf("uwbkit demo: %s (seed %llu): %zu anchors, %zu tags, %.3g s of DTDoA; %s solve, "
-                "sigma %.3g m per arrival%s\n",
+                "sigma %.3g m per frame's arrival until the clock fits measure it%s\n",
                 s.name.c_str(), static_cast<unsigned long long>(seed), site.anchors.size(), tag_ids.size(),
                 s.duration_s, a.height_m ? "2-D (known height)" : "3-D", opts.sigma_m,
                 a.track ? "; positions from the constant-velocity tracking filter" : "");
@@ -415,7 +415,7 @@ const Command kDemo{
       sub.add_option("--duration", a->duration_s, "Simulated seconds (overrides duration_s)")
           ->check(CLI::PositiveNumber);
       sub.add_option("--seed", a->seed, "Seed (overrides the scenario's)");
-      sub.add_option("--sigma", a->sigma_m, "Sigma of one arrival given to the pipeline [m] (default: the engine's, DtdoaOptions::sigma_m)")
+      sub.add_option("--sigma", a->sigma_m, "Sigma of one frame's arrival given to the pipeline [m], until its clock fits measure it (default: DtdoaOptions::sigma_m)")
           ->check(CLI::PositiveNumber);
       sub.add_flag("--track", a->track, "Positions from the constant-velocity tracking filter over each tag's fixes (docs/dtdoa.md)");
       sub.add_option("--track-q", a->track_q, "Tracking filter acceleration density [m^2/s^3] (default 1)")

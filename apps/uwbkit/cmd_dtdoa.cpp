@@ -28,7 +28,8 @@ void print_counters(const uwb::sync::DtdoaCounters& c, std::ostream& os) {
      << " clock resets, " << c.no_master << " cycles without the master, " << c.no_sync
      << " frames before their clock fit, " << c.too_few << " cycles with too few differences, "
      << c.rejected_fixes << " rejected fixes, " << c.cold_starts
-     << " fixes recovered by a closed-form restart";
+     << " fixes recovered by a closed-form restart, " << c.inconsistent
+     << " fixes flagged inconsistent (written with that status)";
   if (c.track_gated || c.track_reopened || c.track_restarts)
     os << "; tracking filter: " << c.track_gated << " fixes gated, " << c.track_reopened << " re-opens, "
        << c.track_restarts << " restarts";
@@ -90,8 +91,20 @@ const Command kDtdoa{
       sub.add_option("-o,--out", a->out, "Output positions: .csv, .jsonl, or - for stdout")->required();
       sub.add_option("--tdoa", a->tdoa_out, "Also write the tdoa differences here (.csv/.jsonl)");
       sub.add_option("--master", a->opts.master, "Master anchor id (default: the site's role master)");
-      sub.add_option("--sigma", a->opts.sigma_m, "Arrival sigma [m] for the solver")
-          ->check(CLI::PositiveNumber);
+      sub.add_option("--sigma", a->opts.sigma_m,
+                     "Sigma of one frame's arrival [m] until the clock fits measure it (docs/dtdoa.md)")
+          ->check(CLI::PositiveNumber)->capture_default_str();
+      sub.add_flag_function("--fixed-sigma", [a](std::int64_t) { a->opts.measured_sigma = false; },
+                   "Keep --sigma; do not take it from the clock fits' residuals");
+      sub.add_option("--sync-bias-sigma", a->opts.sigma_sync_bias_m,
+                     "Sigma of the anchors' common sync bias [m] (0: calibrated antenna delays)")
+          ->check(CLI::NonNegativeNumber)->capture_default_str();
+      sub.add_option("--bias-per-m", a->opts.sigma_bias_per_m,
+                     "Sigma of the channel's range-dependent bias per metre of a reception (0: none)")
+          ->check(CLI::NonNegativeNumber)->capture_default_str();
+      sub.add_option("--consistency-alpha", a->opts.consistency_alpha,
+                     "False-alarm rate of the residual chi-square test that flags a fix inconsistent (0: off)")
+          ->check(CLI::Range(0.0, 0.5))->capture_default_str();
       sub.add_option("--dim", a->opts.solver.dim, "2 or 3")->check(CLI::IsMember({2, 3}));
       sub.add_option("--height", a->height, "Known tag height [m] (solve x, y; implies --dim 2)");
       sub.add_option("--sync-window", a->opts.anchor_sync.window_s,
