@@ -19,6 +19,7 @@
 #include "uwb/sim/simulator.hpp"
 #include "uwb/solve/track_error.hpp"
 #include "uwb/sync/dtdoa.hpp"
+#include "uwb/sync/dtdoa_uncertainty.hpp"
 
 namespace uwb::sync {
 namespace {
@@ -27,7 +28,7 @@ void print_mc_seed(std::uint64_t seed) { std::printf("[ seed     ] %llu\n", stat
 
 // The thesis lab's anchors (scenarios/lab-2.5.yaml) with static tags on a grid over the room
 // (inside the anchors' footprint and near its edges), channel and jitter as in the demo.
-sim::Scenario lab_grid(double duration_s, std::uint64_t seed) {
+sim::Scenario lab_grid(double duration_s, std::uint64_t seed, const std::string& channel = "hanyang") {
   std::string tags;
   int i = 0;
   for (double x : {1.5, 4.0, 6.5, 9.0})
@@ -39,7 +40,7 @@ name: dtdoa-consistency
 duration_s: )" + std::to_string(duration_s) + R"(
 seed: )" + std::to_string(seed) + R"(
 site: {bounds: {min: [0, 0, 0], max: [12, 9, 3]}}
-channel: {preset: hanyang}
+channel: {preset: )" + channel + R"(}
 clock_defaults: {skew_ppm: random, offset_s: random, jitter_s: 0.45e-9}
 anchors:
   - {id: M,  role: master, position: [0.300, 0.300, 2.600]}
@@ -133,6 +134,53 @@ TEST(DtdoaConsistency, FixCovarianceMatchesTheErrorsOfStaticTags) {
   EXPECT_LT(st.mean, (2 + half) * 1.15);
   EXPECT_LT(all.outside, 0.01);
   EXPECT_LT(static_cast<double>(flagged), 0.01 * static_cast<double>(ok + flagged));
+}
+
+// Each difference's own sigma (the tdoa record's, the two arrivals' variances summed) against
+// the thesis-2.5 propagation for this estimator (dtdoa_difference_variance_m2: 0.45 ns on
+// every stamp, the fits' windows) and against the differences' sample sigma, with stamp
+// jitter only (ideal channel, no bias sigmas): within 10 % of the propagation and 15 % of the
+// sample, for every anchor's slot. (The model is per frame and per fit; the propagation
+// takes the window's pairs exactly.)
+TEST(DtdoaConsistency, DifferenceSigmaIsTheThesisPropagationAndTheSampleSigma) {
+  const std::uint64_t seed = 35;
+  print_mc_seed(seed);
+  const sim::Scenario s = lab_grid(8, seed, "ideal");
+  std::vector<Record> recs = simulate_all(s);
+  DtdoaOptions o;
+  o.sigma_sync_bias_m = 0;
+  o.sigma_bias_per_m = 0;
+  const Site site = grid_site(s);
+  DtdoaEngine engine(site, o);
+  std::vector<Record> out;
+  for (const Record& r : recs) engine.push(r, out);
+  engine.flush(out);
+  struct Acc {
+    double sigma = 0, e = 0, e2 = 0;
+    int n = 0;
+  };
+  std::map<std::string, Acc> by_anchor;
+  for (const Record& r : out) {
+    const auto* d = std::get_if<TdoaRecord>(&r);
+    if (!d || d->t < 1.5 || d->anchor_a != "M") continue;  // past the fits' first window
+    const Vec3 p = s.devices[static_cast<std::size_t>(s.find_device(d->tag))].trajectory->position(d->t);
+    const double truth = (p - site.anchors[static_cast<std::size_t>(site.find(d->anchor_b))].p_world).norm() -
+                         (p - site.anchors[static_cast<std::size_t>(site.find("M"))].p_world).norm();
+    Acc& a = by_anchor[d->anchor_b];
+    a.sigma += *d->sigma_m;
+    a.e += d->ddiff_m - truth;
+    a.e2 += (d->ddiff_m - truth) * (d->ddiff_m - truth);
+    ++a.n;
+  }
+  ASSERT_EQ(by_anchor.size(), 5u);
+  for (const auto& [id, a] : by_anchor) {
+    const double mean = a.e / a.n, sample = std::sqrt(a.e2 / a.n - mean * mean), own = a.sigma / a.n;
+    const double thesis = std::sqrt(dtdoa_difference_variance_m2(DtdoaEstimatorSpec{}, id[1] - '0'));
+    std::printf("[ sigma    ] %s: %d differences, own sigma %.1f mm, propagation %.1f mm, sample %.1f mm\n",
+                id.c_str(), a.n, own * 1e3, thesis * 1e3, sample * 1e3);
+    EXPECT_NEAR(own / thesis, 1.0, 0.10) << id;
+    EXPECT_NEAR(own / sample, 1.0, 0.15) << id;
+  }
 }
 
 // One anchor's stamps corrupted in every 25th cycle: the RX stamps of A3's frames at the six
