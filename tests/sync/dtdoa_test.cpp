@@ -661,7 +661,7 @@ TEST(Dtdoa, AWarmStartInTheWrongBasinIsRetriedFromTheClosedForm) {
 
 // The tracking filter (options track): on tags walking a figure-8, a line and a Z at 1-1.2 m/s in
 // 2-D with the hanyang channel it lowers the RMSE against the raw fixes of the same records
-// (0.060 -> 0.051 m: the random part goes, the channel's range bias, about 0.05 m here, stays;
+// (0.049 -> 0.036 m: the random part goes, the channel's range bias, about 0.05 m here, stays;
 // with q from 0.3 to 10 the figure is the same), and its gate is rarely hit.
 TEST(Dtdoa, TrackingFilterLowersTheErrorOfWalkingTags) {
   const std::uint64_t seed = 41;
