@@ -304,7 +304,7 @@ int run_run(RunArgs a) {
                 inputs_in ? 100.0 * static_cast<double>(st.n) / static_cast<double>(inputs_in) : 0.0,
                 st.rmse, st.p95, st.max, held.err.stats_2d.rmse, held.n_missing,
                 held_n > 0 ? 100.0 * static_cast<double>(held.n_held_long) / held_n : 0.0, nees.mean,
-                100.0 * nees.share_outside_997, pub.ls_2d.value_or(NAN), pub.eskf_2d.value_or(NAN),
+                100.0 * nees.outside, pub.ls_2d.value_or(NAN), pub.eskf_2d.value_or(NAN),
                 eskf_held.err.stats_2d.rmse);
     // Both scores must win: on our own fixes against the published figure, and held at the LS
     // instants against the estimator held the same way (LS held at its own instants is LS).
@@ -314,7 +314,7 @@ int run_run(RunArgs a) {
     } else {
       if (!(pub.ls_2d && st.rmse < *pub.ls_2d && held.err.stats_2d.rmse < *pub.ls_2d)) ok = false;
     }
-    if (!(std::abs(nees.mean - 2.0) <= 0.4 && nees.share_outside_997 <= 0.01)) nees_ok = false;
+    if (!(std::abs(nees.mean - 2.0) <= 0.4 && nees.outside <= 0.01)) nees_ok = false;
     if (errors) {
       for (std::size_t k = 0; k < s.err.t.size(); ++k) {
         const auto& p = in[s.err.index[k]];

@@ -1,9 +1,11 @@
 // Track error against interpolated truth (track_error.hpp).
 #include "uwb/solve/track_error.hpp"
 
+#include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 
 #include <Eigen/Cholesky>
 
@@ -85,6 +87,7 @@ TrackError track_error(std::span<const TruthRecord> truth, std::span<const Posit
   return out;
 }
 
+<<<<<<< HEAD
 HeldTrackError held_track_error(std::span<const TruthRecord> truth,
                                 std::span<const PositionRecord> est, std::span<const double> instants,
                                 const TrackErrorOptions& opts, double long_hold_s) {
@@ -127,13 +130,63 @@ HeldTrackError held_track_error(std::span<const TruthRecord> truth,
   return out;
 }
 
-double nees_2d(const Vec2& err, const Mat2& cov) {
-  const Eigen::LLT<Mat2> llt(cov);
-  if (!err.allFinite() || !cov.allFinite() || llt.info() != Eigen::Success || !(cov(0, 0) > 0) ||
-      !(cov(1, 1) > 0))
+namespace {
+template <int D>
+double nees_of(const Vec3& err_m, const Mat3& cov) {
+  const Eigen::Matrix<double, D, D> p = cov.topLeftCorner<D, D>();
+  const Eigen::Matrix<double, D, 1> e = err_m.head<D>();
+  const Eigen::LLT<Eigen::Matrix<double, D, D>> llt(p);
+  if (llt.info() != Eigen::Success || !(llt.matrixLLT().diagonal().minCoeff() > 0))
     return std::numeric_limits<double>::infinity();
-  const double v = err.dot(llt.solve(err));
-  return std::isfinite(v) && v >= 0 ? v : std::numeric_limits<double>::infinity();
+  const double v = e.dot(llt.solve(e));
+  return std::isfinite(v) ? v : std::numeric_limits<double>::infinity();
+}
+}  // namespace
+
+double position_nees(const Vec3& err_m, const Mat3& cov, int dim) {
+  UWB_CHECK(dim >= 1 && dim <= 3, "position_nees: dim must be 1, 2 or 3");
+  if (dim == 1) return nees_of<1>(err_m, cov);
+  return dim == 2 ? nees_of<2>(err_m, cov) : nees_of<3>(err_m, cov);
+}
+
+namespace {
+// Chi-square CDF with 1, 2 or 3 degrees of freedom (closed forms), and its quantile by bisection.
+double chi2_cdf_small(double x, int dof) {
+  if (x <= 0) return 0;
+  const double h = std::sqrt(x / 2);
+  if (dof == 1) return std::erf(h);
+  if (dof == 2) return -std::expm1(-x / 2);
+  return std::erf(h) - std::sqrt(2 * x / std::numbers::pi) * std::exp(-x / 2);
+}
+double chi2_quantile_small(double p, int dof) {
+  if (dof == 2) return -2 * std::log1p(-p);
+  double lo = 0, hi = 1;
+  while (chi2_cdf_small(hi, dof) < p) hi *= 2;
+  for (int i = 0; i < 200 && hi - lo > 1e-12 * hi; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (chi2_cdf_small(mid, dof) < p ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+}  // namespace
+
+NeesStats nees_stats(std::span<const double> nees, int dim, double prob) {
+  UWB_CHECK(dim >= 1 && dim <= 3, "nees_stats: dim must be 1, 2 or 3");
+  UWB_CHECK(prob > 0 && prob < 1, "nees_stats: prob must be in (0, 1)");
+  NeesStats s;
+  s.threshold = chi2_quantile_small(prob, dim);
+  s.n = nees.size();
+  if (nees.empty()) return s;
+  double sum = 0;
+  std::size_t above = 0;
+  for (double v : nees) {
+    sum += v;
+    above += v > s.threshold;
+  }
+  s.mean = sum / static_cast<double>(s.n);
+  s.outside = static_cast<double>(above) / static_cast<double>(s.n);
+  s.median = percentile(std::vector<double>(nees.begin(), nees.end()), 50);
+  return s;
 }
 
 NeesStats nees_2d_stats(std::span<const TruthRecord> truth, std::span<const PositionRecord> est,
@@ -141,25 +194,12 @@ NeesStats nees_2d_stats(std::span<const TruthRecord> truth, std::span<const Posi
   const TrackError te = track_error(truth, est, opts);
   std::vector<double> v;
   v.reserve(te.index.size());
-  NeesStats s;
-  std::size_t outside = 0;
-  double sum = 0;
   for (std::size_t k = 0; k < te.index.size(); ++k) {
     const PositionRecord& r = est[te.index[k]];
-    const Mat3 c = unpack_cov(r.cov);
-    const double q = nees_2d(Vec2(r.x - te.truth[k].x(), r.y - te.truth[k].y()), c.topLeftCorner<2, 2>());
-    v.push_back(q);
-    sum += q;
-    outside += q > kNees2dBound997 ? 1 : 0;
-  }
-  s.n = v.size();
-  if (s.n > 0) {
-    s.mean = sum / static_cast<double>(s.n);
-    s.share_outside_997 = static_cast<double>(outside) / static_cast<double>(s.n);
-    s.median = percentile(v, 50);
+    v.push_back(position_nees(Vec3(r.x, r.y, r.z) - te.truth[k], unpack_cov(r.cov), 2));
   }
   if (per_estimate) per_estimate->insert(per_estimate->end(), v.begin(), v.end());
-  return s;
+  return nees_stats(v, 2);
 }
 
 }  // namespace uwb::solve

@@ -126,11 +126,22 @@ bool ClockTracker::add(std::int64_t remote, std::int64_t local) {
   // after a gap is judged against that, not against the tolerance of a settled fit.
   // |residual| > jump_tol + k |x - x_last| / span, multiplied out (span > 0): no division.
   const double span_ticks = std::max(back().x - front().x, kMinSpan_ticks);
-  if (n_ >= 2 && (std::abs(y - (intercept_ + rate_ * x)) - o_.jump_tol_ticks) * span_ticks >
+  const double innovation = y - (intercept_ + rate_ * x);
+  if (n_ >= 2 && (std::abs(innovation) - o_.jump_tol_ticks) * span_ticks >
                      kRateSigmaNumerator_ticks * std::abs(x - back().x)) {
     ++c_.jumps;
     reset();
     return add(remote, local);
+  }
+  if (n_ >= 3) {
+    // The innovation against the line through the n >= 3 pairs before it, normalised by its
+    // variance factor 1 + 1/n + dx^2/S_xx = (n S_xx + S_xx + n dx^2) / (n S_xx).
+    const double n = static_cast<double>(n_), mx = sx_ / n;
+    const double vxx = sxx_ - n * mx * mx, dx = x - (mx + ref_x_);
+    const double r2 = innovation * innovation * (n * vxx) / (n * vxx + vxx + n * dx * dx);
+    double w = 1.0 / kResidualMemory;
+    if (res_n_ < kResidualMemory) w = 1.0 / ++res_n_;
+    if (std::isfinite(r2)) res_var_ += (r2 - res_var_) * w;
   }
   last_remote_ = remote;
   last_local_ = local;

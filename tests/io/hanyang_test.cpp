@@ -517,7 +517,7 @@ TEST(HanyangPipeline, DefaultRangeTrackBeatsLsAndEskfOnBothScoresOnEveryLosCase)
                 name, own.stats_2d.rmse, held.err.stats_2d.rmse, held.n_missing,
                 100.0 * static_cast<double>(held.n_held_long) / static_cast<double>(held.err.stats_2d.n),
                 *pub.ls_2d, *pub.eskf_2d, eskf_held.err.stats_2d.rmse, nees.mean,
-                100.0 * nees.share_outside_997);
+                100.0 * nees.outside);
     EXPECT_LT(own.stats_2d.rmse, *pub.ls_2d);
     EXPECT_LT(own.stats_2d.rmse, *pub.eskf_2d);
     EXPECT_LT(held.err.stats_2d.rmse, *pub.ls_2d);

@@ -191,16 +191,18 @@ TEST(HeldTrackError, TruthEdgeRuleAppliesAtTheInstant) {
 // ---- 2-D NEES (issue 22 part 6) -------------------------------------------------------------
 
 TEST(Nees2d, ClosedFormValues) {
-  Mat2 c;
-  c << 4, 0, 0, 1;
-  EXPECT_NEAR(nees_2d(Vec2(2, 0), c), 1.0, kExact);
-  EXPECT_NEAR(nees_2d(Vec2(2, 1), c), 2.0, kExact);
-  c << 2, 1, 1, 2;  // inverse (1/3) [2 -1; -1 2]
-  EXPECT_NEAR(nees_2d(Vec2(1, 1), c), 2.0 / 3.0, kExact);
-  EXPECT_TRUE(std::isinf(nees_2d(Vec2(1, 0), Mat2::Zero())));
-  c << 1, 2, 2, 1;  // indefinite
-  EXPECT_TRUE(std::isinf(nees_2d(Vec2(1, 0), c)));
-  EXPECT_NEAR(kNees2dBound997, -2.0 * std::log(0.003), 1e-6);
+  Mat3 c = Mat3::Identity();
+  c.topLeftCorner<2, 2>() << 4, 0, 0, 1;
+  const auto nees_2d = [&](double ex, double ey) { return position_nees(Vec3(ex, ey, 7), c, 2); };
+  EXPECT_NEAR(nees_2d(2, 0), 1.0, kExact);
+  EXPECT_NEAR(nees_2d(2, 1), 2.0, kExact);
+  c.topLeftCorner<2, 2>() << 2, 1, 1, 2;  // inverse (1/3) [2 -1; -1 2]
+  EXPECT_NEAR(nees_2d(1, 1), 2.0 / 3.0, kExact);
+  c.topLeftCorner<2, 2>().setZero();
+  EXPECT_TRUE(std::isinf(nees_2d(1, 0)));
+  c.topLeftCorner<2, 2>() << 1, 2, 2, 1;  // indefinite
+  EXPECT_TRUE(std::isinf(nees_2d(1, 0)));
+  EXPECT_NEAR(nees_stats(std::vector<double>{}, 2).threshold, -2.0 * std::log(0.003), 1e-9);
 }
 
 TEST(Nees2d, ZeroCovarianceGivesInfiniteNeesAndNoNaNInTheStats) {
@@ -211,7 +213,7 @@ TEST(Nees2d, ZeroCovarianceGivesInfiniteNeesAndNoNaNInTheStats) {
   ASSERT_EQ(s.n, 4u);
   EXPECT_TRUE(std::isinf(s.mean));
   EXPECT_TRUE(std::isinf(s.median));
-  EXPECT_EQ(s.share_outside_997, 1.0);
+  EXPECT_EQ(s.outside, 1.0);
 }
 
 TEST(Nees2d, StatsOverATrackWithKnownErrors) {
@@ -230,6 +232,6 @@ TEST(Nees2d, StatsOverATrackWithKnownErrors) {
   ASSERT_EQ(per.size(), 10u);
   EXPECT_NEAR(per[3], 16.0, kExact);
   EXPECT_NEAR(s.mean, (9 * 1.0 + 16.0) / 10.0, kExact);
-  EXPECT_NEAR(s.share_outside_997, 0.1, kExact);
+  EXPECT_NEAR(s.outside, 0.1, kExact);
   EXPECT_NEAR(s.median, 1.0, kExact);
 }

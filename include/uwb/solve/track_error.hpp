@@ -15,9 +15,9 @@
 /// estimator), the score takes our latest estimate at or before that instant (zero-order hold);
 /// an instant before our first estimate is counted as missing and not scored.
 ///
-/// NEES (nees_2d): the squared Mahalanobis distance e^T C^-1 e of the horizontal error e under
-/// the estimate's own 2-D covariance C; for a consistent estimator it is chi-square with 2 degrees
-/// of freedom (mean 2, 0.3 % above chi2_2(0.997) = -2 ln 0.003).
+/// NEES (position_nees): the squared Mahalanobis distance e^T C^-1 e of the error e under the
+/// estimate's own covariance C; for a consistent estimator it is chi-square with dim degrees of
+/// freedom (in 2-D: mean 2, 0.3 % above chi2_2(0.997) = -2 ln 0.003).
 #pragma once
 
 #include <cstddef>
@@ -90,32 +90,38 @@ HeldTrackError held_track_error(std::span<const TruthRecord> truth,
                                 std::span<const double> instants, const TrackErrorOptions& opts = {},
                                 double long_hold_s = 0.5);
 
-/// chi2_2(0.997) = -2 ln(0.003): the 2-D NEES bound of the 99.7 % ellipse.
-inline constexpr double kNees2dBound997 = 11.6182860;
-
-/// 2-D NEES e^T C^-1 e; +infinity when C is not positive definite (a zero or singular
-/// covariance claims certainty the error contradicts).
-double nees_2d(const Vec2& err_m, const Mat2& cov_m2);
-
-/// Summary of NEES values of one dimension.
-struct NeesStats {
-  std::size_t n = 0;
-  double mean = 0;            ///< mean NEES (its dimension when consistent); inf if any is inf
-  double median = 0;
-  double share_outside_997 = 0;  ///< share above the 99.7 % bound (0.003 when consistent)
-};
-
-/// 2-D NEES of each estimate against the interpolated truth (same rule and options as
-/// track_error; the covariance is the record's xx, xy, yy). Appends per-estimate values to
-/// `per_estimate` when given (in the order of the scored estimates).
-NeesStats nees_2d_stats(std::span<const TruthRecord> truth, std::span<const PositionRecord> est,
-                        const TrackErrorOptions& opts = {}, std::vector<double>* per_estimate = nullptr);
-
 /// Percentile q in [0, 100] of `values` with linear interpolation between order statistics
 /// (the numpy default, "linear"). 0 for an empty input.
 double percentile(std::vector<double> values, double q);
 
 /// Summary statistics of a series of non-negative errors.
 ErrorStats error_stats(const std::vector<double>& err_m);
+
+/// Normalised estimation error squared of one position estimate, e^T P^-1 e over the first
+/// `dim` axes (1, 2 or 3) of the error `err_m` = estimate - truth and of the covariance `cov`
+/// (its top-left dim x dim block: the 2-D NEES of a 3-D fix is that of its x, y marginal). A
+/// calibrated covariance gives NEES ~ chi-square with `dim` degrees of freedom (mean dim).
+/// +infinity when that block is not positive definite (a covariance that claims certainty).
+double position_nees(const Vec3& err_m, const Mat3& cov, int dim);
+
+/// Consistency of a series of NEES values of one dimension: their mean (dim when calibrated),
+/// median, and the share above the chi-square quantile of `prob` (the share of estimates outside
+/// their own `prob` ellipse or ellipsoid: 1 - prob when calibrated). All zero when empty; the
+/// mean is infinite when any value is.
+struct NeesStats {
+  std::size_t n = 0;
+  double mean = 0;
+  double median = 0;
+  double threshold = 0;  ///< the chi-square quantile of prob with dim degrees of freedom
+  double outside = 0;    ///< share of values above threshold
+};
+NeesStats nees_stats(std::span<const double> nees, int dim, double prob = 0.997);
+
+/// 2-D NEES (position_nees, dim 2) of each estimate against the interpolated truth (same rule
+/// and options as track_error; the covariance is the record's xx, xy, yy), summarised by
+/// nees_stats at 99.7 %. Appends per-estimate values to `per_estimate` when given (in the order
+/// of the scored estimates).
+NeesStats nees_2d_stats(std::span<const TruthRecord> truth, std::span<const PositionRecord> est,
+                        const TrackErrorOptions& opts = {}, std::vector<double>* per_estimate = nullptr);
 
 }  // namespace uwb::solve
