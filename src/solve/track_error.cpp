@@ -87,7 +87,6 @@ TrackError track_error(std::span<const TruthRecord> truth, std::span<const Posit
   return out;
 }
 
-<<<<<<< HEAD
 HeldTrackError held_track_error(std::span<const TruthRecord> truth,
                                 std::span<const PositionRecord> est, std::span<const double> instants,
                                 const TrackErrorOptions& opts, double long_hold_s) {

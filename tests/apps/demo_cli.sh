@@ -10,6 +10,16 @@ grep -q '^demo: 5 tags, 5 s' out.txt || { echo "no summary line"; cat out.txt; e
 grep -q '^demo: overall RMSE 2-D' out.txt || { echo "no RMSE line"; cat out.txt; exit 1; }
 grep -q '^demo: anomalies detected:' out.txt || { echo "no anomalies line"; cat out.txt; exit 1; }
 grep -q '^W4 ' out.txt || { echo "no per-tag row for W4"; cat out.txt; exit 1; }
+# The covariance line (issue 22, 6): a 2-D NEES mean near 2 (+/-20 %, loose for 5 s of 5 tags)
+# and at most 1 % outside the 99.7 % ellipse.
+python3 - out.txt <<'PY'
+import re, sys
+line = next(l for l in open(sys.argv[1]) if l.startswith("demo: covariance of the"))
+m = re.search(r"2-D NEES mean ([0-9.]+) .*?, ([0-9.]+) % outside their 99.7 % ellipse", line)
+assert m, line
+mean, outside = float(m.group(1)), float(m.group(2))
+assert 1.6 <= mean <= 2.4 and outside <= 1.0, line
+PY
 for f in demo.sqlite positions.csv truth.csv demo.png; do
   [ -s "out/$f" ] || { echo "missing out/$f"; ls -l out; exit 1; }
 done
