@@ -28,11 +28,17 @@ TEST(Constants, DwTick) {
 TEST(Status, RoundTripNames) {
   for (auto s : {SolveStatus::kOk, SolveStatus::kMaxIterations, SolveStatus::kDegenerateGeometry,
                  SolveStatus::kTooFewMeasurements, SolveStatus::kDiverged,
-                 SolveStatus::kInvalidInput}) {
+                 SolveStatus::kInvalidInput, SolveStatus::kStalled, SolveStatus::kInconsistent}) {
     SolveStatus back;
     ASSERT_TRUE(parse_status(to_string(s), back));
     EXPECT_EQ(back, s);
   }
+  EXPECT_EQ(to_string(SolveStatus::kStalled), "stalled");
+  EXPECT_EQ(to_string(SolveStatus::kInconsistent), "inconsistent");
+  EXPECT_FALSE(usable(SolveStatus::kStalled));
+  EXPECT_FALSE(usable(SolveStatus::kInconsistent));
+  EXPECT_TRUE(usable(SolveStatus::kOk));
+  EXPECT_TRUE(usable(SolveStatus::kMaxIterations));
   SolveStatus dummy;
   EXPECT_FALSE(parse_status("fine", dummy));
 }

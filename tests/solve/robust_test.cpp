@@ -80,14 +80,18 @@ TEST(RobustMonteCarlo, OneOfSixBiasedThreeMetres) {
   const Vec3 truth(3.3, 2.7, 1.3);
   const int trials = 1000;
   double sq_robust = 0, sq_plain = 0, sq_oracle = 0;
-  int caught = 0, within = 0;
+  int caught = 0, within = 0, inconsistent = 0;
   for (int t = 0; t < trials; ++t) {
     auto obs = ranges(kSix, truth);
     for (auto& o : obs) o.range_m += 0.1 * n01(rng);
     const int bad = pick(rng);
     obs[static_cast<std::size_t>(bad)].range_m += 3.0;
     const Result r = solve_robust(obs, {});
-    ASSERT_TRUE(usable(r.status));
+    // After the rejection five ranges leave one degree of freedom, whose chi-square test fails
+    // for 0.1 % of consistent sets (RobustOptions::consistency_probability): those say so.
+    ASSERT_TRUE(r.status == SolveStatus::kOk || r.status == SolveStatus::kInconsistent)
+        << to_string(r.status) << " trial " << t << " iterations " << r.iterations << " rejected " << r.rejected.size();
+    inconsistent += r.status == SolveStatus::kInconsistent ? 1 : 0;
     const double e = (r.p_world - truth).norm();
     sq_robust += e * e / trials;
     within += e < 0.2 ? 1 : 0;
@@ -98,9 +102,10 @@ TEST(RobustMonteCarlo, OneOfSixBiasedThreeMetres) {
     caught += (r.rejected.size() == 1 && r.rejected[0] == bad) ? 1 : 0;
   }
   std::printf("[ robust   ] RMS error robust %.3f m, plain GN %.3f m, oracle (5 good) %.3f m; "
-              "outlier rejected %d/%d; error < 0.2 m in %d/%d\n",
+              "outlier rejected %d/%d; error < 0.2 m in %d/%d; inconsistent %d\n",
               std::sqrt(sq_robust), std::sqrt(sq_plain), std::sqrt(sq_oracle), caught, trials,
-              within, trials);
+              within, trials, inconsistent);
+  EXPECT_LE(inconsistent, trials / 200);
   EXPECT_LT(std::sqrt(sq_robust), 0.2);
   EXPECT_GT(std::sqrt(sq_plain), 0.5);  // the test can fail: the outlier matters without IRLS
   EXPECT_GE(caught, trials * 99 / 100);

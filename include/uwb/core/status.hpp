@@ -15,6 +15,12 @@ enum class SolveStatus {
   kTooFewMeasurements,  ///< fewer independent measurements than unknowns
   kDiverged,            ///< the iteration left the region where the model is valid
   kInvalidInput,        ///< non-finite or out-of-domain input (negative sigma, NaN range)
+  kStalled,             ///< no step from the last iterate lowers the cost, yet the gradient
+                        ///< there is not zero (to the solver's tolerance): not a minimum; the
+                        ///< estimate is that iterate, the covariance zero
+  kInconsistent,        ///< solved, but the residuals fail the solver's chi-square
+                        ///< consistency test (the measurements disagree with the noise model
+                        ///< beyond what the solver could reject); covariance zero
 };
 
 /// Stable lower-case names used in `position` records (`status` field) and tools.
@@ -26,6 +32,8 @@ constexpr std::string_view to_string(SolveStatus s) noexcept {
     case SolveStatus::kTooFewMeasurements: return "too-few-measurements";
     case SolveStatus::kDiverged: return "diverged";
     case SolveStatus::kInvalidInput: return "invalid-input";
+    case SolveStatus::kStalled: return "stalled";
+    case SolveStatus::kInconsistent: return "inconsistent";
   }
   return "unknown";
 }
@@ -34,7 +42,8 @@ constexpr std::string_view to_string(SolveStatus s) noexcept {
 constexpr bool parse_status(std::string_view name, SolveStatus& out) noexcept {
   for (SolveStatus s : {SolveStatus::kOk, SolveStatus::kMaxIterations,
                         SolveStatus::kDegenerateGeometry, SolveStatus::kTooFewMeasurements,
-                        SolveStatus::kDiverged, SolveStatus::kInvalidInput}) {
+                        SolveStatus::kDiverged, SolveStatus::kInvalidInput, SolveStatus::kStalled,
+                        SolveStatus::kInconsistent}) {
     if (to_string(s) == name) {
       out = s;
       return true;
@@ -43,7 +52,9 @@ constexpr bool parse_status(std::string_view name, SolveStatus& out) noexcept {
   return false;
 }
 
-/// True for statuses whose estimate may be used (possibly with care).
+/// True for statuses whose estimate may be used (possibly with care): ok and max-iterations.
+/// Not stalled (the iterate is not a minimum, its covariance is not the estimate's) nor
+/// inconsistent (the residuals say the covariance would be a lie).
 constexpr bool usable(SolveStatus s) noexcept {
   return s == SolveStatus::kOk || s == SolveStatus::kMaxIterations;
 }

@@ -62,14 +62,22 @@ struct Options {
 /// Loss functions of the robust solver.
 enum class Loss { kHuber, kCauchy, kTukey };
 
-/// Options of the robust solver (M-estimation by IRLS, then residual gating).
+/// Options of the robust solver: outlier detection and exclusion decided by a chi-square test of
+/// the normalised residuals, then M-estimation by IRLS on the accepted set (robust.hpp).
 struct RobustOptions {
   Loss loss = Loss::kHuber;
   double k = 1.345;              ///< tuning constant in units of sigma (Huber 95 % efficiency)
-  double gate_sigma = 3.0;       ///< a normalised residual above this is rejected
+  double gate_sigma = 3.0;       ///< a measurement is rejected only if its normalised residual
+                                 ///< against the estimate from the others exceeds this
   double reopen_sigma = 2.0;     ///< a rejected measurement re-enters when its normalised
-                                 ///< residual against the current estimate falls below this
-  int max_irls_iterations = 30;  ///< IRLS outer iterations
+                                 ///< residual against the current estimate falls below this and
+                                 ///< the set with it passes the consistency test
+  double consistency_probability = 0.999;  ///< the chi-square test of the residuals: a set of
+                                           ///< measurements that follows its sigma passes it
+                                           ///< with this probability (in (0, 1))
+  bool mad_scale = true;         ///< IRLS weights on u / max(1, s_MAD), s_MAD the residuals' MAD
+                                 ///< scale (robust.hpp); false: on u alone
+  int max_irls_iterations = 30;  ///< IRLS rounds of the M-estimation (kMaxIterations beyond)
   int max_rejected = -1;         ///< at most this many rejections (-1: keep one redundant)
   bool prefer_positive_outliers = true;  ///< ranges: when choosing what to reject, prefer
                                          ///< explanations where the outlier is too long

@@ -1,6 +1,6 @@
 // Chi-square cdf / survival / quantile through the regularised incomplete gamma function
 // ([NR07] sec. 6.2: series and Lentz continued fraction), see chi_square.hpp.
-#include "uwb/filter/chi_square.hpp"
+#include "uwb/core/chi_square.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -9,7 +9,7 @@
 
 #include "uwb/core/check.hpp"
 
-namespace uwb::filter {
+namespace uwb {
 namespace {
 
 /// Series / continued fraction stop when a term changes the sum by less than this (relative).
@@ -127,4 +127,4 @@ double chi_square_quantile(double p, int dof) {
   return x;
 }
 
-}  // namespace uwb::filter
+}  // namespace uwb
