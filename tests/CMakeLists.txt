@@ -14,6 +14,7 @@ set_source_files_properties(
   filter/allocation_test.cpp filter/particle_test.cpp filter/motion_model_test.cpp
   follow/leader_fix_test.cpp io/miluv_test.cpp sim/clock_test.cpp sim/cir_test.cpp
   solve/robust_test.cpp solve/tdoa_test.cpp solve/fixed_test.cpp solve/fixed_tdoa_test.cpp
+  solve/status_test.cpp
   PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 # The sync suites drive the pipeline with simulated networks (tests may use higher floors).
 if(TARGET uwb_sync_tests)

@@ -56,7 +56,7 @@ constexpr double kMinWeightRange_m = 1e-3;
 constexpr double kDiagonalFloor = 1e-9;
 /// Chan's weight B = diag(rho_i) is unknown at first: pass 1 uses B = I, pass 2 the estimate.
 constexpr int kLinearPasses = 2;
-/// Damping beyond which no descent direction is left: the iterate is a minimum to rounding.
+/// Damping beyond which no descent direction is left (then kOk or kStalled, see gn_impl).
 constexpr double kMaxLambda = 1e12;
 /// The shortest fraction of a rejected step the line search of gn_impl tries.
 constexpr double kBacktrackMin = 0.1;
@@ -310,7 +310,8 @@ SolveStatus linear_impl(const Prepared& pr, const TdoaProblem& prob, const Optio
 }
 
 /// Levenberg-Marquardt / Gauss-Newton from x. Returns kOk (converged), kMaxIterations,
-/// kDiverged or kDegenerateGeometry; x is the last accepted iterate.
+/// kDiverged, kDegenerateGeometry or kStalled (no damped step lowers the cost, the undamped
+/// step is not below the tolerance); x is the last accepted iterate.
 SolveStatus gn_impl(const Prepared& pr, const TdoaProblem& prob, const Options& opts, VecX& x,
                     int& iterations) {
   const int n = pr.n;
@@ -371,6 +372,13 @@ SolveStatus gn_impl(const Prepared& pr, const TdoaProblem& prob, const Options& 
       if (!dx.allFinite()) return SolveStatus::kDegenerateGeometry;
       xn = x + dx;
       if (dx.norm() < opts.step_tolerance_m) {
+        // Short because damped? (Only once the damping has been raised in this solve.)
+        if (lambda > opts.lm_initial_lambda) {
+          Eigen::LLT<MatX> lltn(N);
+          if (lltn.info() != Eigen::Success) return SolveStatus::kDegenerateGeometry;
+          const VecX d0 = lltn.solve(g);
+          if (!(d0.allFinite() && d0.norm() < opts.step_tolerance_m)) return SolveStatus::kStalled;
+        }
         x = xn;
         return SolveStatus::kOk;
       }
@@ -436,9 +444,15 @@ SolveStatus gn_impl(const Prepared& pr, const TdoaProblem& prob, const Options& 
       }
       lambda *= nu;
       nu *= 2.0;
-      if (lambda > kMaxLambda) {  // no descent left: a minimum to rounding
+      if (lambda > kMaxLambda) {
+        // No damped step lowers the cost: a minimum to rounding when the undamped Gauss-Newton
+        // step is below the tolerance (as FixedTdoa::stationary), else stalled.
         rw.noalias() = pr.W * r;
-        return SolveStatus::kOk;
+        Eigen::LLT<MatX> lltn(N);
+        if (lltn.info() != Eigen::Success) return SolveStatus::kDegenerateGeometry;
+        const VecX d0 = lltn.solve(g);
+        return d0.allFinite() && d0.norm() < opts.step_tolerance_m ? SolveStatus::kOk
+                                                                   : SolveStatus::kStalled;
       }
       if (iterations >= opts.max_iterations) return SolveStatus::kMaxIterations;
     }

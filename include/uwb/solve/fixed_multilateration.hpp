@@ -60,7 +60,11 @@
 /// Iterations. Converged (kOk) when a step is shorter than Options::step_tolerance_m, or when
 /// two successive Newton steps s_prev, s (s < s_prev / 10) predict a next step s^3 / s_prev^2
 /// below it (quadratic convergence: the step after would change nothing that matters); after
-/// Options::max_iterations steps without that, kMaxIterations with the last iterate. An iterate
+/// Options::max_iterations steps without that, kMaxIterations with the last iterate.
+/// Levenberg-Marquardt: a rejected step shorter than the tolerance counts as converged only when
+/// the undamped step J^T W J \ g is shorter too; when it is not and the damping has reached
+/// kLmLambdaMax, kStalled (no step lowers the cost, yet the gradient is not zero: a kink such as
+/// the tag on an anchor with a negative range). An iterate
 /// (or start) farther than Options::max_distance_m from the anchors' centroid is kDiverged. At
 /// the estimate: cov = (J^T W J)^-1, W = diag(w_i / s_i^2) (w_i the robust weights, 1 unless
 /// set), cost = sum w_i (r_i / s_i)^2 with r = measured - predicted. A tag exactly on an anchor
@@ -617,6 +621,20 @@ class FixedMultilateration {
           lambda = std::max(lambda / kLmLambdaFactor, kLmLambdaMin);
           cost = accumulate(p, H, g);
         } else {
+          // A damped step can be short because the damping is large: converged only when the
+          // undamped step from p is short too; with the damping at its cap and no step that
+          // lowers the cost, the iterate is stalled (not a minimum: the gradient says so).
+          if (small) {
+            MatD H0inv;
+            const bool flat = detail::spd_inverse_guarded(H, rcond_min_, H0inv) &&
+                              (H0inv * g).norm() < step_tol_;
+            if (!flat && lambda >= kLmLambdaMax) {
+              out.p = p;
+              out.status = SolveStatus::kStalled;
+              break;
+            }
+            if (!flat) small = false;
+          }
           lambda = std::min(lambda * kLmLambdaFactor, kLmLambdaMax);
         }
       } else {
@@ -634,7 +652,8 @@ class FixedMultilateration {
       out.cost = cost_at(out.p);
       return out;
     }
-    if (out.status == SolveStatus::kDegenerateGeometry) {
+    if (out.status == SolveStatus::kDegenerateGeometry || out.status == SolveStatus::kStalled) {
+      out.cov.setZero();
       out.cost = cost_at(out.p);
       return out;
     }

@@ -115,7 +115,8 @@ namespace detail {
 inline constexpr double kTdoaMinWeightRange_m = 1e-3;
 /// Marquardt scaling floor, relative to the largest diagonal entry of the normal matrix.
 inline constexpr double kTdoaDiagonalFloor = 1e-9;
-/// Damping beyond which no descent direction is left: the iterate is a minimum to rounding.
+/// Damping beyond which no descent direction is left: the iterate is a minimum to rounding if
+/// the undamped step there is below the step tolerance (kOk), else kStalled.
 inline constexpr double kTdoaMaxLambda = 1e12;
 /// The shortest fraction of a rejected step the line search of gn_impl tries.
 inline constexpr double kTdoaBacktrackMin = 0.1;
@@ -671,9 +672,20 @@ class FixedTdoa {
     return H;
   }
 
+  /// Where no damped step lowers the cost: a minimum to rounding (kOk) when the undamped
+  /// Gauss-Newton step N^-1 g there is shorter than the step tolerance, else kStalled (the
+  /// gradient is not zero: a kink such as the tag on an anchor, or rounding far from a minimum).
+  SolveStatus stationary(const Point& pt) const {
+    MatD L;
+    if (!detail::cholesky(pt.N, L)) return SolveStatus::kDegenerateGeometry;
+    const VecD dx = detail::cholesky_solve(L, pt.g);
+    return detail::all_finite(dx) && dx.squaredNorm() < step_tol_ * step_tol_ ? SolveStatus::kOk
+                                                                             : SolveStatus::kStalled;
+  }
+
   /// Levenberg-Marquardt / Newton from x (gn_impl of tdoa.cpp), with the model at x in pts[0] (of two)
   /// and `iterations` counting on from the steps taken before. Returns kOk, kMaxIterations,
-  /// kDiverged or kDegenerateGeometry; x is the last accepted iterate. When it stops on a step
+  /// kDiverged, kDegenerateGeometry or kStalled (stationary()); x is the last accepted iterate. When it stops on a step
   /// shorter than the tolerance, `last` points to the model (normal matrix, cost) at the iterate
   /// that step was taken from, within step_tol_ of x; else it is left null.
   SolveStatus gn_impl(VecD& x, Point* pts, int& iterations, const Point** last) const {
@@ -713,6 +725,10 @@ class FixedTdoa {
         if (!detail::all_finite(dx)) return SolveStatus::kDegenerateGeometry;
         xn = x + dx;
         if (dx.squaredNorm() < step_tol2) {
+          // Short because damped? (Only once the damping has been raised in this solve.)
+          if (lambda > lambda0_) {
+            if (const SolveStatus st = stationary(pts[cur]); st != SolveStatus::kOk) return st;
+          }
           x = xn;
           *last = &pts[cur];
           return SolveStatus::kOk;
@@ -768,7 +784,7 @@ class FixedTdoa {
         }
         lambda *= nu;
         nu *= 2.0;
-        if (lambda > detail::kTdoaMaxLambda) return SolveStatus::kOk;  // a minimum to rounding
+        if (lambda > detail::kTdoaMaxLambda) return stationary(pts[cur]);
         if (iterations >= max_iterations_) return SolveStatus::kMaxIterations;
       }
       if (iterations >= max_iterations_) return SolveStatus::kMaxIterations;
