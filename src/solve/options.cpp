@@ -23,8 +23,10 @@ std::string RobustOptions::validate() const {
   if (!(gate_sigma > 0)) return "gate_sigma: must be > 0";
   if (!(reopen_sigma > 0 && reopen_sigma <= gate_sigma))
     return "reopen_sigma: must be in (0, gate_sigma]";
-  if (!(consistency_probability > 0 && consistency_probability < 1))
-    return "consistency_probability: must be in (0, 1)";
+  if (!(exclusion_probability > 0 && exclusion_probability < 1))
+    return "exclusion_probability: must be in (0, 1)";
+  if (!(consistency_probability >= exclusion_probability && consistency_probability < 1))
+    return "consistency_probability: must be in [exclusion_probability, 1)";
   if (max_irls_iterations < 1) return "max_irls_iterations: must be >= 1";
   if (max_rejected < -1) return "max_rejected: must be >= -1";
   return {};

@@ -181,7 +181,7 @@ Result robust_impl(S& s, std::span<const RangeObs> obs, const Options& opts, con
   // search below serves when the sets are too many (more than kMaxSubsets for some k).
   bool decided = false;
   if (usable(sol.status) && max_rej > 0 &&
-      !consistent(chi2_at(active, p), n_active(active) - kDim, ro.consistency_probability)) {
+      !consistent(chi2_at(active, p), n_active(active) - kDim, ro.exclusion_probability)) {
     const Vec3 start_all = s.to_world(p);
     std::vector<int> out;  // the left-out measurements, increasing
     for (int k = 1; k <= max_rej; ++k) {
@@ -219,7 +219,7 @@ Result robust_impl(S& s, std::span<const RangeObs> obs, const Options& opts, con
             if (usable(from_all.status) && rank_of(from_all) < rank_of(cand)) cand = from_all;
             bool gated = true;
             for (int i : out) gated &= std::abs(s.normalised_residual(i, cand.p)) > ro.gate_sigma;
-            if (gated && consistent(cand.cost, n - k - kDim, ro.consistency_probability)) {
+            if (gated && consistent(cand.cost, n - k - kDim, ro.exclusion_probability)) {
               const auto rank = rank_of(cand);
               if (!found || rank < best_rank) {
                 found = true;
@@ -258,7 +258,7 @@ Result robust_impl(S& s, std::span<const RangeObs> obs, const Options& opts, con
       with(j) = 1;
       if (seen(with)) continue;
       const auto sj = fit(with, p);
-      if (usable(sj.status) && consistent(chi2_at(with, sj.p), n_active(with) - kDim, ro.consistency_probability)) {
+      if (usable(sj.status) && consistent(chi2_at(with, sj.p), n_active(with) - kDim, ro.exclusion_probability)) {
         active = with;
         p = sj.p;
         --n_rejected;
@@ -266,7 +266,7 @@ Result robust_impl(S& s, std::span<const RangeObs> obs, const Options& opts, con
       }
     }
     if (reentered) continue;
-    if (consistent(chi2_at(active, p), n_active(active) - kDim, ro.consistency_probability)) break;
+    if (consistent(chi2_at(active, p), n_active(active) - kDim, ro.exclusion_probability)) break;
     if (n_rejected >= max_rej) break;
     // Candidate: the measurement whose removal leaves the others most consistent (leave-one-
     // out least squares); it is rejected if it fails the gate against that estimate.
@@ -280,7 +280,7 @@ Result robust_impl(S& s, std::span<const RangeObs> obs, const Options& opts, con
     // ranks both alike); then the smaller cost of the others.
     auto rank = [&](int c, const auto& sol_c) {
       const bool negative = ro.prefer_positive_outliers && s.normalised_residual(c, sol_c.p) < 0;
-      const bool fails = !consistent(sol_c.cost, n_active(active) - 1 - kDim, ro.consistency_probability);
+      const bool fails = !consistent(sol_c.cost, n_active(active) - 1 - kDim, ro.exclusion_probability);
       const bool outside = (sol_c.p.array() < box_lo.array()).any() || (sol_c.p.array() > box_hi.array()).any();
       return std::tuple(negative ? 1 : 0, fails ? 1 : 0, outside ? 1 : 0, sol_c.cost);
     };

@@ -105,7 +105,7 @@ Result solve_tdoa_robust(const TdoaProblem& problem, const Options& opts,
   const int floor_keep = n + (robust.max_rejected == -1 ? 1 : 0);
   int max_rej = std::max(0, m - floor_keep);
   if (robust.max_rejected >= 0) max_rej = std::min(max_rej, robust.max_rejected);
-  const double alpha = 1.0 - robust.consistency_probability;
+  const double alpha = 1.0 - robust.exclusion_probability;
 
   // The anchors' bounding box in the solved coordinates (a tie-break of the leave-one-out rank).
   Vec3 box_lo = Vec3::Constant(std::numeric_limits<double>::infinity()), box_hi = -box_lo;
@@ -162,8 +162,10 @@ Result solve_tdoa_robust(const TdoaProblem& problem, const Options& opts,
   // Detection: the solve of all pairs fails (or fails the chi-square test). Exclusion: every
   // set without k of the pairs is solved from its closed form, k = 1 .. the rejection budget,
   // and of the sets that pass the test at the smallest such k, with every left-out pair beyond
-  // the gate against their estimate, the best ranked is kept: inside the anchors' bounding box
-  // before outside it, then the smaller cost. A greedy one-at-a-time search below serves when
+  // the gate against their estimate, the best ranked is kept: fewest left-out pairs measured
+  // shorter than predicted (with prefer_positive_outliers: NLoS delays the later arrival b of a
+  // pair, which lengthens d(p, b) - d(p, a)), then inside the anchors' bounding box before
+  // outside it, then the smaller cost. A greedy one-at-a-time search below serves when
   // the sets are too many (more than kMaxSubsets for some k).
   Result last = sol;  // the last usable solve on an active set, and that set
   bool have = usable(sol.status);
@@ -174,7 +176,7 @@ Result solve_tdoa_robust(const TdoaProblem& problem, const Options& opts,
     for (int k = 1; k <= max_rej; ++k) {
       if (binomial(m, k) > kMaxSubsets) break;
       bool found = false;
-      std::pair<int, double> best_rank{};
+      std::tuple<int, int, double> best_rank{};
       out.resize(static_cast<std::size_t>(k));
       for (int i = 0; i < k; ++i) out[static_cast<std::size_t>(i)] = i;
       for (;;) {
@@ -184,8 +186,12 @@ Result solve_tdoa_robust(const TdoaProblem& problem, const Options& opts,
         if (usable(cand.status) && consistent(cand.cost, m - k - n)) {
           const VecX rc = all_residuals(problem, opts, cand.p_world);
           bool gated = true;
-          for (int i : out) gated &= sd(i) > 0 && std::abs(rc(i) / sd(i)) > robust.gate_sigma;
-          const auto rank = std::pair(outside(cand.p_world) ? 1 : 0, cand.cost);
+          int negative = 0;
+          for (int i : out) {
+            gated &= sd(i) > 0 && std::abs(rc(i) / sd(i)) > robust.gate_sigma;
+            negative += robust.prefer_positive_outliers && rc(i) < 0 ? 1 : 0;
+          }
+          const auto rank = std::tuple(negative, outside(cand.p_world) ? 1 : 0, cand.cost);
           if (gated && (!found || rank < best_rank)) {
             found = true;
             best_rank = rank;
@@ -343,7 +349,7 @@ Result solve_tdoa_robust(const TdoaProblem& problem, const Options& opts,
       for (int j = 0; j < ma; ++j) Ca(i, j) = C(idx[i], idx[j]);
     }
     const double chi2 = ra.dot(Ca.ldlt().solve(ra));
-    if (!consistent(chi2, ma - n)) {
+    if (!(ma - n <= 0 || chi_square_sf(chi2, ma - n) >= 1.0 - robust.consistency_probability)) {
       out.status = SolveStatus::kInconsistent;
       out.cov.setZero();
     }

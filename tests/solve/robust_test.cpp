@@ -11,9 +11,11 @@
 #include <vector>
 
 #include "uwb/core/check.hpp"
+#include "uwb/core/random.hpp"
 #include "uwb/solve/loss.hpp"
 #include "uwb/solve/multilateration.hpp"
 #include "uwb/solve/robust.hpp"
+#include "uwb/solve/tdoa.hpp"
 
 namespace uwb::solve {
 namespace {
@@ -221,6 +223,142 @@ TEST(RobustRegression, MirrorBasinOfTheExample) {
     ASSERT_EQ(r.rejected.size(), 1u);
     EXPECT_EQ(r.rejected[0], 3);
   }
+}
+
+}  // namespace
+}  // namespace uwb::solve
+
+namespace uwb::solve {
+namespace {
+
+/// A test's seed, printed and recorded before its first draw.
+std::uint64_t announced(std::uint64_t seed) {
+  std::printf("[ seed     ] %llu\n", static_cast<unsigned long long>(seed));
+  ::testing::Test::RecordProperty("seed", std::to_string(seed));
+  return seed;
+}
+
+// Issue 22 part 3: six anchors in a 20 x 15 m hall at heights 0.2 to 6.1 m, sigma 0.1 m, a tag
+// walking a loop at 1.2 m, one anchor +3 m on every one of 300 epochs (the case is run with
+// each anchor as the bad one). The old solver stopped 9 to 41 of the 300 epochs at
+// max-iterations (IRLS crawling at a rate of 0.96 towards a 1e-9 m step, gating only after it
+// settled) and, with anchor 0 or 2 bad, picked the mirror solution 6 m up on 4 to 5 epochs.
+TEST(RobustRegression, HallOfSixOneAnchorThreeMetresLongEveryEpoch) {
+  const std::vector<Vec3> anchors = {{0, 0, 0.2},  {20, 0, 6.1},  {20, 15, 0.9},
+                                     {0, 15, 5.2}, {10, -1, 3.4}, {11, 16, 1.8}};
+  for (int bad = 0; bad < 6; ++bad) {
+    SCOPED_TRACE(::testing::Message() << "anchor " << bad << " +3 m");
+    Rng rng(announced(20261223));
+    int ok = 0;
+    double se = 0, so = 0;
+    for (int e = 0; e < 300; ++e) {
+      const double t = 0.1 * e;
+      const Vec3 p(10 + 7 * std::cos(0.21 * t), 7.5 + 5 * std::sin(0.21 * t), 1.2);
+      std::vector<RangeObs> obs, good;
+      for (int i = 0; i < 6; ++i) {
+        const Vec3& a = anchors[static_cast<std::size_t>(i)];
+        obs.push_back({a, (p - a).norm() + 0.1 * rng.normal() + (i == bad ? 3.0 : 0.0), 0.1});
+        if (i != bad) good.push_back(obs.back());
+      }
+      const Result r = solve_robust(obs);
+      ok += r.status == SolveStatus::kOk ? 1 : 0;
+      se += (r.p_world - p).squaredNorm();
+      so += (solve_gauss_newton(good, {}, &p).p_world - p).squaredNorm();
+    }
+    std::printf("[ hall     ] anchor %d +3 m: %d/300 ok, RMSE %.3f m, oracle %.3f m\n", bad, ok,
+                std::sqrt(se / 300), std::sqrt(so / 300));
+    EXPECT_EQ(ok, 300);
+    EXPECT_LE(std::sqrt(se), 1.15 * std::sqrt(so));
+  }
+}
+
+/// One random layout: n anchors spread around the walls of a 20 x 15 m hall (an even spacing
+/// jittered by 30 %, alternately low 0.2-2 m and high 4-6.1 m in 3-D, z = 0 in 2-D), a tag
+/// inside at 0.5-2 m, sigma 0.1 m, and `outliers` of the ranges (TDoA: of the non-reference
+/// arrivals) lengthened by 0.5 to 20 m.
+struct Trial {
+  std::vector<Vec3> anchors;
+  Vec3 truth = Vec3::Zero();
+  std::vector<double> measured_m;  ///< per anchor: distance + noise (+ outlier)
+  std::vector<bool> bad;
+};
+
+Trial random_trial(Rng& rng, int dim, int n, int outliers, int first_bad) {
+  Trial t;
+  const double perimeter = 70, offset = rng.uniform() * perimeter;
+  for (int i = 0; i < n; ++i) {
+    const double u = std::fmod(offset + (i + rng.uniform(-0.3, 0.3)) * perimeter / n, perimeter);
+    Vec3 a = u < 20 ? Vec3(u, 0, 0) : u < 35 ? Vec3(20, u - 20, 0) : u < 55 ? Vec3(55 - u, 15, 0) : Vec3(0, 70 - u, 0);
+    a.z() = dim == 3 ? (i % 2 ? rng.uniform(0.2, 2.0) : rng.uniform(4.0, 6.1)) : 0.0;
+    t.anchors.push_back(a);
+  }
+  t.truth = Vec3(rng.uniform(1, 19), rng.uniform(1, 14), dim == 3 ? rng.uniform(0.5, 2.0) : 0.0);
+  t.bad.assign(static_cast<std::size_t>(n), false);
+  for (int k = 0; k < outliers;) {
+    const int b = first_bad + static_cast<int>(rng.uniform() * (n - first_bad));
+    if (!t.bad[static_cast<std::size_t>(b)]) t.bad[static_cast<std::size_t>(b)] = true, ++k;
+  }
+  for (int i = 0; i < n; ++i)
+    t.measured_m.push_back((t.truth - t.anchors[static_cast<std::size_t>(i)]).norm() + 0.1 * rng.normal() +
+                           (t.bad[static_cast<std::size_t>(i)] ? rng.uniform(0.5, 20.0) : 0.0));
+  return t;
+}
+
+// Seeded Monte Carlo over random layouts, 2-D and 3-D, ranges and DTDoA (pairs against anchor
+// 0), one or two outliers of +0.5 to +20 m: every fix ok, and the RMSE within 1.15 x that of
+// the oracle that drops the bad measurements (Gauss-Newton on the good ones from the truth).
+// The layouts keep at least two degrees of freedom after the outliers are dropped: with one,
+// another subset passes the test about as well as the true one in a few percent of 3-D layouts
+// and no rule from one epoch's data tells them apart (bench/robust_mc.cpp measures that case).
+TEST(RobustMonteCarlo, RandomLayoutsOneOrTwoOutliers) {
+  const std::uint64_t seed = announced(2262201);
+  constexpr int kTrials = 40;
+  for (int dim : {2, 3})
+    for (bool tdoa : {false, true})
+      for (int outliers : {1, 2}) {
+        SCOPED_TRACE(::testing::Message() << dim << "-D " << (tdoa ? "tdoa" : "ranges") << ", "
+                                          << outliers << " outliers");
+        Rng rng(mix_seed(seed, static_cast<std::uint64_t>(dim * 100 + tdoa * 10 + outliers)));
+        Options o;
+        o.dim = dim;
+        int ok = 0;
+        double se = 0, so = 0;
+        for (int k = 0; k < kTrials; ++k) {
+          // Enough for dim + 1 + 2 redundant good measurements (ranges) or pairs (TDoA).
+          const int n = dim + 3 + outliers + (tdoa ? 1 : 0) + static_cast<int>(rng.uniform() * 3);
+          const Trial t = random_trial(rng, dim, n, outliers, tdoa ? 1 : 0);
+          Result r, oracle;
+          if (!tdoa) {
+            std::vector<RangeObs> obs, good;
+            for (int i = 0; i < n; ++i) {
+              obs.push_back({t.anchors[static_cast<std::size_t>(i)], t.measured_m[static_cast<std::size_t>(i)], 0.1});
+              if (!t.bad[static_cast<std::size_t>(i)]) good.push_back(obs.back());
+            }
+            r = solve_robust(obs, o);
+            oracle = solve_gauss_newton(good, o, &t.truth);
+          } else {
+            TdoaProblem pb;
+            pb.anchors = t.anchors;
+            pb.anchor_sigma_m.assign(static_cast<std::size_t>(n), 0.1);
+            TdoaProblem gp = pb;
+            for (int i = 1; i < n; ++i) {
+              const double d = t.measured_m[static_cast<std::size_t>(i)] - t.measured_m[0];
+              pb.pairs.push_back({0, i, d});
+              if (!t.bad[static_cast<std::size_t>(i)]) gp.pairs.push_back({0, i, d});
+            }
+            r = solve_tdoa_robust(pb, o);
+            oracle = solve_tdoa(gp, o, &t.truth);
+          }
+          ok += r.status == SolveStatus::kOk ? 1 : 0;
+          se += (r.p_world - t.truth).squaredNorm();
+          so += (oracle.p_world - t.truth).squaredNorm();
+        }
+        std::printf("[ layouts  ] %d-D %-6s %d outlier(s): %d/%d ok, RMSE %.3f m, oracle %.3f m, ratio %.3f\n",
+                    dim, tdoa ? "tdoa" : "ranges", outliers, ok, kTrials, std::sqrt(se / kTrials),
+                    std::sqrt(so / kTrials), std::sqrt(se / so));
+        EXPECT_EQ(ok, kTrials);
+        EXPECT_LE(std::sqrt(se / so), 1.15);
+      }
 }
 
 }  // namespace

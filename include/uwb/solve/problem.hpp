@@ -72,9 +72,13 @@ struct RobustOptions {
   double reopen_sigma = 2.0;     ///< a rejected measurement re-enters when its normalised
                                  ///< residual against the current estimate falls below this and
                                  ///< the set with it passes the consistency test
-  double consistency_probability = 0.999;  ///< the chi-square test of the residuals: a set of
-                                           ///< measurements that follows its sigma passes it
-                                           ///< with this probability (in (0, 1))
+  double exclusion_probability = 0.999;  ///< outlier detection: the accepted set's chi-square
+                                         ///< test, which a set that follows its sigma passes
+                                         ///< with this probability (in (0, 1)); while it fails,
+                                         ///< measurements are rejected
+  double consistency_probability = 0.9999;  ///< the final test: a fix whose accepted set fails
+                                            ///< the chi-square test at this probability is
+                                            ///< kInconsistent (in [exclusion_probability, 1))
   bool mad_scale = true;         ///< IRLS weights on u / max(1, s_MAD), s_MAD the residuals' MAD
                                  ///< scale (robust.hpp); false: on u alone
   int max_irls_iterations = 30;  ///< IRLS rounds of the M-estimation (kMaxIterations beyond)
