@@ -38,3 +38,9 @@ uwb_target_defaults(uwb_ekf_range_rate)
 add_executable(uwb_mds_rate mds_rate.cpp)
 target_link_libraries(uwb_mds_rate PRIVATE uwb::relative)
 uwb_target_defaults(uwb_mds_rate)
+
+# The robust solvers over random layouts with one or two outliers (tests/solve/robust_test.cpp
+# runs 40 trials per case; this runs thousands, and the minimal-redundancy case).
+add_executable(uwb_robust_mc robust_mc.cpp)
+target_link_libraries(uwb_robust_mc PRIVATE uwb::solve)
+uwb_target_defaults(uwb_robust_mc)

@@ -1,38 +1,49 @@
-// Robust range multilateration: M-estimation by IRLS on normalised residuals, then residual
-// gating with re-opening (robust.hpp). Each IRLS round is one weighted Gauss-Newton solve of
-// eq. (3.5) on the shared FixedMultilateration (weights w_i / sigma_i^2), so no least squares
-// is written twice.
+// Robust range multilateration (robust.hpp): outlier detection and exclusion decided by a
+// chi-square test of the normalised residuals, then M-estimation by IRLS on the accepted set.
+// Every solve is a (weighted) Gauss-Newton solve of eq. (3.5) on the shared
+// FixedMultilateration (weights w_i / sigma_i^2), so no least squares is written twice.
 //
 // Rules (where robust.hpp leaves room):
-//  - start: the unweighted Gauss-Newton solution (from `initial` or the linear / lifted start);
-//  - Cauchy and Tukey are redescending (their minima depend on the start): they run after the
-//    Huber IRLS has settled, from its estimate;
-//  - each round: weights from the loss at the current estimate, floored at kMinIrlsWeight for
-//    active measurements so that Tukey cannot zero the rank; rejected measurements weigh 0;
-//  - once a round has settled (moved < 10 % of the smallest sigma) every measurement is
-//    re-tested against the new estimate: a rejected one whose |u| < reopen_sigma re-enters; if
-//    any active one has |u| > gate_sigma, one is rejected (one per round, since one outlier
-//    inflates the others' residuals: with 6 ranges in 3-D a +3 m range can leave a good range
-//    with the largest residual). The one rejected is chosen by leave-one-out least squares: the
-//    measurement whose removal gives the smallest cost of the others, among those whose
-//    residual against that leave-one-out estimate fails the gate. Each subset is solved from
-//    the current estimate and from its own linear start, and the lower cost is kept: the
-//    outlier-biased estimate can lie in the basin of the subset's mirror minimum. With
-//    prefer_positive_outliers, solutions in which the left-out range is longer than predicted
-//    rank first: UWB NLoS and multipath lengthen ranges, so of two minima that fit the others
-//    equally well, the one that explains the outlier physically is kept. A third start is the
-//    reflection of the subset's solution through the anchors' best-fit plane (line in 2-D),
-//    where the other minimum of a nearly planar array lies. When the rejection budget is
-//    spent, the worst active one is swapped with the rejected one of smallest |u| if that is
-//    smaller (undoes an early wrong rejection);
-//  - never more rejections than max_rejected, nor so many that fewer than Dim + 1 measurements
-//    stay (Dim + 2 when max_rejected == -1: one redundant is kept so gating stays testable);
-//  - stops when a round moves the estimate less than step_tolerance_m and changes no gate;
-//    kMaxIterations after max_irls_iterations rounds otherwise;
-//  - Result::iterations counts IRLS rounds, weights are the final loss weights (0 for rejected),
-//    cov = (J^T W J)^-1 with those weights, cost = sum w_i u_i^2 over the used measurements.
-// The MAD scale mentioned in robust.hpp is not implemented (RobustOptions has no switch for
-// it): residuals are normalised by the given sigma.
+//  - start: the unweighted Gauss-Newton solution of all (from `initial` or the linear / lifted
+//    start); u_i = (measured - predicted) / sigma_i;
+//  - detection: the set fails when sum u_i^2 over it exceeds the chi-square quantile at
+//    RobustOptions::exclusion_probability with n_active - Dim degrees of freedom;
+//  - exclusion, when all fail: every set without k measurements, k = 1, 2, .. the budget, each
+//    solved from its own linear start, from the reflection of that solution through the
+//    anchors' best-fit plane (line in 2-D, where the other minimum of a nearly planar subset
+//    lies) and from the estimate of all, a solution that passes the test kept before one that
+//    does not; a set counts when it passes the test. Of those at the smallest k, the best
+//    ranked is kept: fewest left-out ranges shorter than predicted (with
+//    prefer_positive_outliers: NLoS and multipath lengthen UWB ranges), then a solution inside
+//    the anchors' bounding box before one outside (see below), then the smaller cost;
+//  - when some k has more than kMaxSubsets sets (large n), a greedy search instead: while the
+//    active set fails, the leave-one-out set ranked best (same keys, with the test's outcome
+//    before the box) is rejected if its left-out measurement has |u| > gate_sigma against it; a rejected measurement whose |u| < reopen_sigma against the
+//    new estimate re-enters when the set with it passes; every active set tried is remembered
+//    and never tried again, so the search ends (no cycle);
+//  - the budget: never more rejections than max_rejected, nor so many that fewer than Dim + 1
+//    measurements stay (Dim + 2 when max_rejected == -1: one redundant is kept so that the test
+//    can still fail);
+//  - M-estimation on the accepted set: IRLS with the loss on u / s, s = max(1, 1.4826 median|u|
+//    sqrt(n_a / (n_a - Dim))) taken once at the start (RobustOptions::mad_scale; the given
+//    sigma is a floor: s can widen the loss for noise larger than stated, never narrow it).
+//    Cauchy and Tukey are redescending: the Huber estimate first, from it theirs. Weights floored
+//    at kMinIrlsWeight (Tukey cannot zero the rank). With s fixed the objective is fixed and
+//    IRLS lowers it every round (a majorise-minimise method), so it cannot cycle; converged
+//    when a round moves less than kIrlsStepFraction of the smallest sigma or changes the robust
+//    cost by less than kIrlsCostRelTol relative; Aitken's extrapolation along two aligned steps
+//    takes the slow direction in one jump when that lowers the cost; kMaxIterations after
+//    max_irls_iterations rounds otherwise;
+//  - the final test: sum u_i^2 of the accepted set at the estimate against the quantile at
+//    consistency_probability; failing it is kInconsistent (covariance zero);
+//  - Result::iterations counts the solves on accepted sets (not the subsets tried), weights are
+//    the final loss weights (0 for rejected), cov = (J^T W J)^-1 with those weights, cost =
+//    sum w_i u_i^2 over the used measurements.
+// The bounding box (assumption): when two sets both pass, as the minima on both sides of a
+// nearly planar subset can (a 20 x 15 m hall with anchors at 0.2-6.1 m had the tag's mirror
+// 6 m up fit five ranges better than the truth), only a prior tells them apart; the one used
+// is that tags are more often inside the anchors' box than outside. Where every tag is outside
+// (below ceiling anchors) both rank alike and the cost decides.
 #include <algorithm>
 #include <array>
 #include <Eigen/Eigenvalues>
@@ -172,8 +183,7 @@ Result robust_impl(S& s, std::span<const RangeObs> obs, const Options& opts, con
   // Detection: the whole set fails the chi-square test. Exclusion: every set without k of the
   // measurements is solved, k = 1 .. the rejection budget (from its own linear start, from the
   // estimate of all and from the reflection through the anchors' plane), and of the sets that
-  // pass the test at the smallest such k, with every left-out one beyond the gate against
-  // their estimate, the best ranked is kept: fewest left-out ranges shorter than predicted
+  // pass the test at the smallest such k the best ranked is kept: fewest left-out ranges shorter than predicted
   // (with prefer_positive_outliers), then inside the anchors' bounding box before outside it
   // (two sets that both pass, as the minima on both sides of a nearly planar subset, are told
   // apart only by where tags are usually placed; a site whose tags are all outside the box,
@@ -210,16 +220,20 @@ Result robust_impl(S& s, std::span<const RangeObs> obs, const Options& opts, con
                 (c.p.array() < box_lo.array()).any() || (c.p.array() > box_hi.array()).any();
             return std::tuple(negative, outside ? 1 : 0, c.cost);
           };
+          // Of the starts' solutions, one that passes the test before one that does not.
+          const auto better = [&](const auto& a, const auto& b) {
+            const bool pa = consistent(a.cost, n - k - kDim, ro.exclusion_probability);
+            const bool pb = consistent(b.cost, n - k - kDim, ro.exclusion_probability);
+            return pa != pb ? pa : rank_of(a) < rank_of(b);
+          };
           auto cand = sub.gauss_newton(nullptr);
           if (usable(cand.status)) {
             const Vec3 mirrored = s.to_world(mirror_through_anchors<kDim>(subset, cand.p));
             const auto other = sub.gauss_newton(&mirrored);
-            if (usable(other.status) && rank_of(other) < rank_of(cand)) cand = other;
+            if (usable(other.status) && better(other, cand)) cand = other;
             const auto from_all = sub.gauss_newton(&start_all);
-            if (usable(from_all.status) && rank_of(from_all) < rank_of(cand)) cand = from_all;
-            bool gated = true;
-            for (int i : out) gated &= std::abs(s.normalised_residual(i, cand.p)) > ro.gate_sigma;
-            if (gated && consistent(cand.cost, n - k - kDim, ro.exclusion_probability)) {
+            if (usable(from_all.status) && better(from_all, cand)) cand = from_all;
+            if (consistent(cand.cost, n - k - kDim, ro.exclusion_probability)) {
               const auto rank = rank_of(cand);
               if (!found || rank < best_rank) {
                 found = true;

@@ -1,6 +1,6 @@
-// Robust TDoA: M-estimation by IRLS on normalised range-difference residuals, then residual gating
-// with re-opening (robust.hpp). Each IRLS round is one solve_tdoa on the active pairs, so no least
-// squares is written twice, and the rules mirror the range solver's (robust_range.cpp):
+// Robust TDoA (robust.hpp): the rules of the range solver (robust_range.cpp), detection and
+// exclusion by the chi-square test, then IRLS on the accepted pairs, with every solve one
+// solve_tdoa on a subset of the pairs, so no least squares is written twice:
 //
 //  - normalised residual of pair k: u_k = r_k / sqrt(C_kk), its residual over its own standard
 //    deviation. The residuals are not decorrelated first: a Cholesky-whitened component mixes
@@ -9,22 +9,26 @@
 //    weights act: pair k's variance is inflated by 1 / w_k in the full covariance,
 //    C_w = S C S with S = diag(w^-1/2), and the round solves with C_w (whitened by its Cholesky
 //    factor). With uncorrelated pairs this is exactly IRLS with weights w_k / C_kk;
-//  - start: solve_tdoa (from `initial` or the closed form). When that start fails the gate, the
-//    leave-one-out solutions are tried too; the one with the lowest truncated-quadratic cost
-//    becomes the start and its dropped pair starts rejected if it fails the gate there;
-//  - weights from the loss (loss.hpp) at the current estimate, floored at kMinIrlsWeight so that
-//    Tukey cannot zero the rank;
-//  - after each round a rejected pair whose |u| < reopen_sigma re-enters, then the active pair
-//    with the largest |u| > gate_sigma is rejected (one per round);
-//  - at most max_rejected rejections, and never fewer than dim active pairs (dim + 1 when
-//    max_rejected == -1, so one redundant pair is kept); a rejection that leaves the pair set
-//    without enough independent differences is undone;
-//  - stops when a round moves the estimate less than step_tolerance_m and changes no gate;
-//    kMaxIterations after max_irls_iterations rounds otherwise.
-// Result: iterations = IRLS rounds, weights = final loss weights (0 for rejected), residuals for
-// every pair (input order) at the final estimate, cov and cost from the final weighted solve.
-// An outlier on the reference anchor's time of arrival enters every pair that uses it and cannot
-// be told from the tag's position by one epoch of reference pairs; it needs other pair sets.
+//  - the test statistic is the whitened cost r^T C^-1 r of the set (its pairs' covariance), with
+//    m_active - dim degrees of freedom; a solve of all pairs that diverges or is degenerate (an
+//    outlier of metres can leave no solution near the closed form) counts as failing;
+//  - exclusion: every set without k pairs, k = 1 .. the budget, solved from its own closed form;
+//    of those that pass at the smallest k the best ranked: fewest left-out pairs measured shorter than predicted (prefer_positive_outliers:
+//    NLoS delays the later arrival b of a pair, lengthening d(p, b) - d(p, a)), inside the
+//    anchors' box before outside, smaller cost; a greedy search with re-entry and a memory of
+//    the sets tried when the sets are too many (kMaxSubsets);
+//  - budget: at most max_rejected rejections, and never fewer than dim active pairs (dim + 1
+//    when max_rejected == -1, so one redundant pair is kept);
+//  - IRLS on the accepted pairs with the scale fixed from the MAD (as the range solver; no
+//    Huber phase before a redescending loss), converged on a step of kIrlsStepFraction of the
+//    smallest pair sigma or a flat robust cost, kMaxIterations after max_irls_iterations;
+//  - the final test on the unweighted whitened residuals of the accepted pairs at
+//    consistency_probability: kInconsistent (covariance zero) when it fails.
+// Result: iterations = solves on accepted sets, weights = final loss weights (0 for rejected),
+// residuals for every pair (input order) at the final estimate, cov and cost from the final
+// weighted solve. An outlier on the reference anchor's time of arrival enters every pair that
+// uses it and cannot be told from the tag's position by one epoch of reference pairs; it needs
+// other pair sets.
 #include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
@@ -161,8 +165,7 @@ Result solve_tdoa_robust(const TdoaProblem& problem, const Options& opts,
 
   // Detection: the solve of all pairs fails (or fails the chi-square test). Exclusion: every
   // set without k of the pairs is solved from its closed form, k = 1 .. the rejection budget,
-  // and of the sets that pass the test at the smallest such k, with every left-out pair beyond
-  // the gate against their estimate, the best ranked is kept: fewest left-out pairs measured
+  // and of the sets that pass the test at the smallest such k the best ranked is kept: fewest left-out pairs measured
   // shorter than predicted (with prefer_positive_outliers: NLoS delays the later arrival b of a
   // pair, which lengthens d(p, b) - d(p, a)), then inside the anchors' bounding box before
   // outside it, then the smaller cost. A greedy one-at-a-time search below serves when
@@ -185,14 +188,10 @@ Result solve_tdoa_robust(const TdoaProblem& problem, const Options& opts,
         const Result cand = fit(set, ones, nullptr);
         if (usable(cand.status) && consistent(cand.cost, m - k - n)) {
           const VecX rc = all_residuals(problem, opts, cand.p_world);
-          bool gated = true;
           int negative = 0;
-          for (int i : out) {
-            gated &= sd(i) > 0 && std::abs(rc(i) / sd(i)) > robust.gate_sigma;
-            negative += robust.prefer_positive_outliers && rc(i) < 0 ? 1 : 0;
-          }
+          for (int i : out) negative += robust.prefer_positive_outliers && rc(i) < 0 ? 1 : 0;
           const auto rank = std::tuple(negative, outside(cand.p_world) ? 1 : 0, cand.cost);
-          if (gated && (!found || rank < best_rank)) {
+          if (!found || rank < best_rank) {
             found = true;
             best_rank = rank;
             last = cand;
