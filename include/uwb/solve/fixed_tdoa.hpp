@@ -675,7 +675,9 @@ class FixedTdoa {
   /// Where no damped step lowers the cost: a minimum to rounding (kOk) when the undamped
   /// Gauss-Newton step N^-1 g there is shorter than the step tolerance, else kStalled (the
   /// gradient is not zero: a kink such as the tag on an anchor, or rounding far from a minimum).
-  SolveStatus stationary(const Point& pt) const {
+  /// (Out of line and cold: reached only after the damping was raised, it stays out of the hot
+  /// loop's code.)
+  [[gnu::noinline, gnu::cold]] SolveStatus stationary(const Point& pt) const {
     MatD L;
     if (!detail::cholesky(pt.N, L)) return SolveStatus::kDegenerateGeometry;
     const VecD dx = detail::cholesky_solve(L, pt.g);

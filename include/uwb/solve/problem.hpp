@@ -91,7 +91,8 @@ struct RobustOptions {
 };
 
 /// What a solver returns. Never NaN: when the status is not usable the estimate is the best
-/// finite point available (the initial guess or the anchors' centroid) and the covariance is
+/// finite point available (the initial guess or the anchors' centroid; for kStalled the iterate
+/// where no step lowered the cost; for kInconsistent the robust estimate) and the covariance is
 /// zero.
 struct Result {
   Vec3 p_world = Vec3::Zero();  ///< in 2-D: z = known height, else 0
