@@ -19,7 +19,7 @@
 #include "uwb/core/check.hpp"
 #include "uwb/core/constants.hpp"
 #include "uwb/core/ticks.hpp"
-#include "uwb/filter/chi_square.hpp"
+#include "uwb/core/chi_square.hpp"
 #include "uwb/solve/fixed_tdoa.hpp"
 #include "uwb/solve/tdoa.hpp"
 
@@ -231,7 +231,7 @@ struct TagScratch {
   }
   static double quantile(double alpha, std::size_t dof) {
     if (alpha <= 0 || dof == 0) return std::numeric_limits<double>::infinity();
-    return filter::chi_square_quantile(1 - alpha, static_cast<int>(dof));
+    return chi_square_quantile(1 - alpha, static_cast<int>(dof));
   }
 };
 TagScratch& scratch() {
