@@ -57,6 +57,11 @@ int run_locate(LocateArgs a) {
   msg << ":";
   for (const auto& [s, n] : res.by_status) msg << " " << n << " " << s;
   msg << "\n";
+  if (const auto it = res.by_status.find("inconsistent");
+      it != res.by_status.end() && it->second * 20 > res.fixes.size())
+    msg << "locate: " << it->second << " of " << res.fixes.size()
+        << " fixes are inconsistent (their residuals exceed the noise model): if that is most "
+           "of them, --sigma or the site's sigma_m is smaller than the ranges' real error\n";
   for (const auto& [type, n] : res.ignored)
     msg << "locate: ignored " << n << " " << type << " records (not range/tdoa)\n";
   if (a.out != "-") msg << "locate: wrote " << a.out << "\n";
@@ -86,6 +91,10 @@ const Command kLocate{
                      "latest (it replaces the first), all (both kept, averaged by the solver)")
           ->check(CLI::IsMember({"close", "latest", "all"}))->capture_default_str();
       sub.add_flag("--latest-per-anchor", a->latest, "Same as --repeats latest");
+      sub.add_option("--consistency-probability", c.consistency_probability,
+                     "wls/gn/lm: a fix whose residual chi-square is above this quantile is written "
+                     "'inconsistent' (1: no test)")
+          ->check(CLI::Range(0.5, 1.0))->capture_default_str();
       sub.add_flag("--lenient", a->lenient, "Skip bad input lines (counted and reported) instead of stopping");
       sub.callback([a, &exit_code] { exit_code = run_locate(*a); });
     }};

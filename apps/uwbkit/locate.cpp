@@ -5,6 +5,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "uwb/core/chi_square.hpp"
 #include "uwb/solve/dop.hpp"
 #include "uwb/solve/epochs.hpp"
 #include "uwb/solve/multilateration.hpp"
@@ -39,6 +40,19 @@ Result solve_ranges(const std::vector<uwb::solve::RangeObs>& obs, const Options&
   if (solver == "lm") return uwb::solve::solve_levenberg_marquardt(obs, o);
   if (solver == "robust") return uwb::solve::solve_robust(obs, o);
   return uwb::solve::solve_gauss_newton(obs, o);
+}
+
+/// The chi-square test the robust solver makes of its accepted set, made of a plain solver's
+/// fix (issue 22, 6): residuals whose sum of squares (whitened for tdoa) lies above the quantile
+/// at `probability` with n - dim degrees of freedom disagree with their own noise model, so the
+/// fix is `inconsistent` (covariance zero: Result's rule for an estimate not to be used).
+void flag_inconsistent(Result& r, int n, int dim, double probability) {
+  const int dof = n - dim;
+  if (r.status != uwb::SolveStatus::kOk || dof <= 0 || probability >= 1) return;
+  if (r.cost > uwb::chi_square_quantile(probability, dof)) {
+    r.status = uwb::SolveStatus::kInconsistent;
+    r.cov.setZero();
+  }
 }
 
 Result solve_diffs(const uwb::solve::TdoaProblem& pb, const Options& o, const std::string& solver) {
@@ -101,7 +115,9 @@ LocateOutput locate(const uwb::Site& site, const std::vector<uwb::Record>& recor
                      r.sigma_m.value_or(an.sigma_m.value_or(cfg.sigma_m))});
       if (std::find(used.begin(), used.end(), an.p_world) == used.end()) used.push_back(an.p_world);
     }
-    const Result res = solve_ranges(obs, o, cfg.solver);
+    Result res = solve_ranges(obs, o, cfg.solver);
+    if (cfg.solver != "robust" && cfg.solver != "lls")  // robust tests its own accepted set
+      flag_inconsistent(res, static_cast<int>(obs.size()), o.dim, cfg.consistency_probability);
     std::optional<double> pdop;
     if (uwb::usable(res.status)) {
       const auto d = uwb::solve::range_dop(used, res.p_world, o);
@@ -137,7 +153,9 @@ LocateOutput locate(const uwb::Site& site, const std::vector<uwb::Record>& recor
       for (Eigen::Index j = 0; j < n; ++j) c(j, j) = std::pow(*diffs[e.indices[static_cast<std::size_t>(j)]].sigma_m, 2);
       pb.covariance = c;
     }
-    const Result res = solve_diffs(pb, o, cfg.solver);
+    Result res = solve_diffs(pb, o, cfg.solver);
+    if (cfg.solver != "robust" && cfg.solver != "lls")
+      flag_inconsistent(res, static_cast<int>(pb.pairs.size()), o.dim, cfg.consistency_probability);
     std::optional<double> pdop;
     if (uwb::usable(res.status)) {
       const auto d = uwb::solve::tdoa_dop(pb.anchors, res.p_world, o);

@@ -11,6 +11,7 @@
 #include "common.hpp"
 #include "uwb/core/records.hpp"
 #include "uwb/solve/epochs.hpp"
+#include "uwb/solve/problem.hpp"
 
 namespace uwbkit {
 
@@ -20,6 +21,9 @@ struct LocateConfig {
   std::optional<double> height;  ///< known tag height: dim 2 with z fixed
   double window_s = 0.1;
   double sigma_m = 0.1;  ///< default range / TOA sigma
+  /// wls / gn / lm: a fix whose residual chi-square lies above this quantile is `inconsistent`
+  /// (1: no test); the robust solver's RobustOptions::consistency_probability by default
+  double consistency_probability = uwb::solve::RobustOptions{}.consistency_probability;
   uwb::solve::Repeats repeats = uwb::solve::Repeats::kClose;  ///< a repeated anchor (pair): epochs.hpp
 };
 

@@ -29,15 +29,23 @@ for line in open(sys.argv[1]):
     r = json.loads(line)
     if r["type"] == "truth":
         truth[round(r["t"], 3)] = (r["x"], r["y"], r["z"])
-def errs(path, lo=-1, hi=1e9):
+def errs(path, lo=-1, hi=1e9, statuses=("ok",)):
     out = []
     for row in csv.DictReader(open(path)):
         t = float(row["t"])
-        if lo <= t < hi and row["status"] == "ok":
+        if lo <= t < hi and row["status"] in statuses:
             g = truth[round(t, 3)]
             out.append(math.dist(g, (float(row["x"]), float(row["y"]), float(row["z"]))))
     return out
-gn, rb = errs(sys.argv[2], 8.0, 11.0), errs(sys.argv[3], 8.0, 11.0)
+# Gauss-Newton's fixes during the NLoS bias fail its residual test and are written
+# `inconsistent`, and only those: the flag says which fixes the bias spoiled.
+rows = list(csv.DictReader(open(sys.argv[2])))
+flagged = [float(r["t"]) for r in rows if r["status"] == "inconsistent"]
+in_nlos = [r for r in rows if 8.0 <= float(r["t"]) < 11.0]
+assert flagged and all(8.0 <= t < 11.0 for t in flagged), f"gn flagged outside the NLoS interval: {flagged}"
+assert len(flagged) >= 0.8 * len(in_nlos), f"gn flagged {len(flagged)} of {len(in_nlos)} NLoS fixes"
+gn = errs(sys.argv[2], 8.0, 11.0, ("ok", "inconsistent"))
+rb = errs(sys.argv[3], 8.0, 11.0)
 print(f"NLoS interval: gn mean {sum(gn)/len(gn):.3f} m, robust mean {sum(rb)/len(rb):.3f} m")
 assert sum(rb) / len(rb) < 0.5 * sum(gn) / len(gn), "robust does not beat gn under NLoS"
 allr = errs(sys.argv[3])

@@ -43,8 +43,11 @@ protocol: {type: twr, scheme: ds, slot_s: 2.5e-3}
 outputs: {truth_rate_hz: 100}
 YAML
 "$uwbkit" simulate "$work/room.yaml" -o "$work/room" -q | grep -q 'simulate room (seed 5' || fail "summary line"
+# The sigma covers the preset's uncorrected bias (about 10 cm per range) as well as its 3 cm of
+# noise: with --sigma 0.03 the residuals say otherwise, and the consistency test writes 92 % of
+# the fixes `inconsistent` (locate's summary then says that the sigma looks too small).
 "$uwbkit" locate --site "$work/room/site.json" --in "$work/room/records.jsonl" --solver gn \
-  --window 0.01 --sigma 0.03 -o "$work/room_fix.csv" 2> /dev/null
+  --window 0.01 --sigma 0.1 -o "$work/room_fix.csv" 2> /dev/null
 python3 - "$work/room/records.jsonl" "$work/room_fix.csv" <<'PY'
 import csv, json, math, sys
 truth = {}

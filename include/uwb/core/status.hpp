@@ -15,12 +15,14 @@ enum class SolveStatus {
   kTooFewMeasurements,  ///< fewer independent measurements than unknowns
   kDiverged,            ///< the iteration left the region where the model is valid
   kInvalidInput,        ///< non-finite or out-of-domain input (negative sigma, NaN range)
-  kStalled,             ///< the cost could not be reduced from the last iterate, but the
-                        ///< gradient does not say it is a minimum
-  kInconsistent,        ///< solved, but the residuals fail the consistency test (their
-                        ///< chi-square above its quantile at the stated false-alarm rate):
-                        ///< the measurements disagree with their own noise model, so the
-                        ///< covariance does not describe the error. Not usable().
+  kStalled,             ///< no step from the last iterate lowers the cost, yet the gradient
+                        ///< there is not zero (to the solver's tolerance): not a minimum; the
+                        ///< estimate is that iterate, the covariance zero
+  kInconsistent,        ///< solved, but the residuals fail the solver's chi-square
+                        ///< consistency test (the measurements disagree with the noise model
+                        ///< beyond what the solver could reject); covariance zero in a solver's
+                        ///< Result (and in `uwbkit locate`'s fixes); a DTDoA fix keeps the
+                        ///< covariance it computed, flagged, for diagnosis
 };
 
 /// Stable lower-case names used in `position` records (`status` field) and tools.
@@ -52,8 +54,9 @@ constexpr bool parse_status(std::string_view name, SolveStatus& out) noexcept {
   return false;
 }
 
-/// True for statuses whose estimate may be used (possibly with care). kInconsistent is not:
-/// such an estimate is passed on only flagged, never as a position to trust with its covariance.
+/// True for statuses whose estimate may be used (possibly with care): ok and max-iterations.
+/// Not stalled (the iterate is not a minimum, its covariance is not the estimate's) nor
+/// inconsistent (the residuals say the covariance would be a lie).
 constexpr bool usable(SolveStatus s) noexcept {
   return s == SolveStatus::kOk || s == SolveStatus::kMaxIterations;
 }
