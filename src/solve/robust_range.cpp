@@ -58,6 +58,7 @@
 #include "uwb/solve/detail/range_dispatch.hpp"
 #include "uwb/solve/loss.hpp"
 #include "uwb/solve/robust.hpp"
+#include "subsets.hpp"
 
 namespace uwb::solve {
 namespace {
@@ -104,23 +105,8 @@ constexpr int kAitkenHalvings = 4;
 /// Most subsets the exhaustive search of robust_impl solves for one number of rejections.
 constexpr long kMaxSubsets = 1000;
 
-/// n choose k (small arguments).
-inline long binomial(int n, int k) {
-  long b = 1;
-  for (int i = 1; i <= k; ++i) b = b * (n - k + i) / i;
-  return b;
-}
-
-/// The next k-combination of 0 .. n-1 after `c` (increasing indices); false after the last.
-inline bool next_combination(std::vector<int>& c, int n) {
-  const int k = static_cast<int>(c.size());
-  int i = k - 1;
-  while (i >= 0 && c[static_cast<std::size_t>(i)] == n - k + i) --i;
-  if (i < 0) return false;
-  ++c[static_cast<std::size_t>(i)];
-  for (int j = i + 1; j < k; ++j) c[static_cast<std::size_t>(j)] = c[static_cast<std::size_t>(j - 1)] + 1;
-  return true;
-}
+using detail::binomial;
+using detail::next_combination;
 
 /// The chi-square consistency test (robust.hpp): sum u_i^2 with dof = n_active - Dim passes when
 /// its upper-tail probability is at least 1 - probability; nothing to test without redundancy.

@@ -41,6 +41,7 @@
 #include "uwb/model/range_model.hpp"
 #include "uwb/solve/loss.hpp"
 #include "uwb/solve/robust.hpp"
+#include "subsets.hpp"
 #include "uwb/solve/tdoa.hpp"
 
 namespace uwb::solve {
@@ -58,23 +59,8 @@ constexpr double kIrlsCostRelTol = 1e-10;
 /// Most subsets the exhaustive search solves for one number of rejections.
 constexpr long kMaxSubsets = 1000;
 
-/// n choose k (small arguments).
-long binomial(int n, int k) {
-  long b = 1;
-  for (int i = 1; i <= k; ++i) b = b * (n - k + i) / i;
-  return b;
-}
-
-/// The next k-combination of 0 .. n-1 after `c` (increasing indices); false after the last.
-bool next_combination(std::vector<int>& c, int n) {
-  const int k = static_cast<int>(c.size());
-  int i = k - 1;
-  while (i >= 0 && c[static_cast<std::size_t>(i)] == n - k + i) --i;
-  if (i < 0) return false;
-  ++c[static_cast<std::size_t>(i)];
-  for (int j = i + 1; j < k; ++j) c[static_cast<std::size_t>(j)] = c[static_cast<std::size_t>(j - 1)] + 1;
-  return true;
-}
+using detail::binomial;
+using detail::next_combination;
 
 /// Measured - predicted for every pair at p, in the frame the mode measures (planar: no z).
 VecX all_residuals(const TdoaProblem& pb, const Options& opts, const Vec3& p) {

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "sim_records.hpp"
 #include "uwb/core/status.hpp"
 #include "uwb/io/scenario.hpp"
 #include "uwb/sim/simulator.hpp"
@@ -55,29 +56,10 @@ outputs: {truth_rate_hz: 1}
 )", "dtdoa-consistency.yaml");
 }
 
-Site grid_site(const sim::Scenario& s) {
-  Site site;
-  for (const sim::Device& d : s.devices) {
-    if (d.role == sim::Role::kTag) continue;
-    Anchor a;
-    a.id = d.id;
-    a.p_world = d.trajectory->position(0);
-    if (d.role == sim::Role::kMaster) a.role = "master";
-    site.anchors.push_back(a);
-  }
-  return site;
-}
-
-std::vector<Record> simulate_all(const sim::Scenario& s) {
-  std::vector<Record> recs;
-  sim::RecordSink sink(s, [&](const Record& r) { recs.push_back(r); });
-  sim::simulate(s, sink);
-  return recs;
-}
 
 std::vector<PositionRecord> positions(const sim::Scenario& s, const std::vector<Record>& recs,
                                       const DtdoaOptions& o = {}) {
-  DtdoaEngine engine(grid_site(s), o);
+  DtdoaEngine engine(test_sim::site_of(s), o);
   std::vector<Record> out;
   for (const Record& r : recs) engine.push(r, out);
   engine.flush(out);
@@ -105,7 +87,7 @@ TEST(DtdoaConsistency, FixCovarianceMatchesTheErrorsOfStaticTags) {
     print_mc_seed(seed);
     const sim::Scenario s = lab_grid(40, seed);
     std::map<std::string, double> next_t;
-    for (const PositionRecord& p : positions(s, simulate_all(s))) {
+    for (const PositionRecord& p : positions(s, test_sim::simulate(s))) {
       if (p.status != "ok") {
         ++flagged;
         continue;
@@ -146,11 +128,11 @@ TEST(DtdoaConsistency, DifferenceSigmaIsTheThesisPropagationAndTheSampleSigma) {
   const std::uint64_t seed = 35;
   print_mc_seed(seed);
   const sim::Scenario s = lab_grid(8, seed, "ideal");
-  std::vector<Record> recs = simulate_all(s);
+  std::vector<Record> recs = test_sim::simulate(s);
   DtdoaOptions o;
   o.sigma_sync_bias_m = 0;
   o.sigma_bias_per_m = 0;
-  const Site site = grid_site(s);
+  const Site site = test_sim::site_of(s);
   DtdoaEngine engine(site, o);
   std::vector<Record> out;
   for (const Record& r : recs) engine.push(r, out);
@@ -196,7 +178,7 @@ TEST(DtdoaConsistency, ACorruptedStampGivesAnInconsistentFixNotAnOkOne) {
   const std::uint64_t seed = 33;
   print_mc_seed(seed);
   const sim::Scenario s = lab_grid(12, seed);
-  std::vector<Record> recs = simulate_all(s);
+  std::vector<Record> recs = test_sim::simulate(s);
   const auto bad_cycle = [](std::int64_t seq) { return seq / 2 > 60 && (seq / 2) % 25 == 0; };
   const auto shift = static_cast<std::int64_t>(std::lround(1.5 / kDwTick_m));
   std::set<std::pair<std::string, std::int64_t>> corrupted;  // (tag, cycle)
@@ -249,14 +231,14 @@ TEST(DtdoaConsistency, ACorruptedStampGivesAnInconsistentFixNotAnOkOne) {
 // rejected by the gross residual gate, and no fix is flagged.
 TEST(DtdoaConsistency, TheTestCanBeTurnedOffAndItsRateIsValidated) {
   const sim::Scenario s = lab_grid(3, 34);
-  const std::vector<Record> recs = simulate_all(s);
+  const std::vector<Record> recs = test_sim::simulate(s);
   DtdoaOptions o;
   o.consistency_alpha = 0;
   for (const PositionRecord& p : positions(s, recs, o)) EXPECT_EQ(p.status, "ok");
   o.consistency_alpha = 1;
-  EXPECT_THROW(DtdoaEngine(grid_site(s), o), std::invalid_argument);
+  EXPECT_THROW(DtdoaEngine(test_sim::site_of(s), o), std::invalid_argument);
   o.consistency_alpha = -0.1;
-  EXPECT_THROW(DtdoaEngine(grid_site(s), o), std::invalid_argument);
+  EXPECT_THROW(DtdoaEngine(test_sim::site_of(s), o), std::invalid_argument);
 }
 
 TEST(DtdoaConsistency, StatusNamesAndUsability) {

@@ -20,6 +20,7 @@
 #include "uwb/io/scenario.hpp"
 #include "uwb/sim/simulator.hpp"
 #include "uwb/sync/dtdoa_uncertainty.hpp"
+#include "sim_records.hpp"
 
 namespace uwb::sync {
 namespace {
@@ -51,25 +52,8 @@ outputs: {truth_rate_hz: 1}
 )", "dtdoa-test.yaml");
 }
 
-Site site_of(const sim::Scenario& s) {
-  Site site;
-  for (const sim::Device& d : s.devices) {
-    if (d.role == sim::Role::kTag) continue;
-    Anchor a;
-    a.id = d.id;
-    a.p_world = d.trajectory->position(0);
-    if (d.role == sim::Role::kMaster) a.role = "master";
-    site.anchors.push_back(a);
-  }
-  return site;
-}
-
-std::vector<Record> simulate(const sim::Scenario& s) {
-  std::vector<Record> recs;
-  sim::RecordSink sink(s, [&](const Record& r) { recs.push_back(r); });
-  sim::simulate(s, sink);
-  return recs;
-}
+using test_sim::site_of;
+using test_sim::simulate;
 
 struct Score {
   std::size_t fixes = 0;
