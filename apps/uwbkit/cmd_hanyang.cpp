@@ -133,6 +133,7 @@ struct RunArgs {
   double range_delay = hy::kRangeAverageDelay_s;
   double q = hy::kWalkingAccelDensity_m2ps3;
   double gate_probability = uwb::filter::GateOptions{}.probability;
+  int adaptive_window = uwb::filter::RangeTrackOptions{}.adaptive_window;
   bool check_nees = false;
   std::string solver = "gn", channel = "los", out, errors;
   int dim = 2;
@@ -229,6 +230,7 @@ int run_run(RunArgs a) {
   ro.q_m2ps3 = a.q;
   ro.start_window_s = a.window;
   ro.kalman.gate.probability = a.gate_probability;
+  ro.adaptive_window = a.adaptive_window;
   if (ekf)
     if (std::string e = ro.validate(); !e.empty()) throw std::invalid_argument(e);
 
@@ -478,6 +480,10 @@ const Command kHanyang{
       r->add_option("--q", run->q, "ekf: acceleration density [m^2/s^3]")->capture_default_str();
       r->add_option("--gate-probability", run->gate_probability,
                     "ekf: chi-square probability of the range gate")
+          ->capture_default_str();
+      r->add_option("--adaptive-window", run->adaptive_window,
+                    "ekf: estimate each anchor's range variance from its last ~N accepted "
+                    "innovations (covariance matching); 0 keeps --range-sigma fixed")
           ->capture_default_str();
       r->add_flag("--check-nees", run->check_nees,
                   "exit 1 unless mean NEES is within 2 +/- 20 % and <= 1 % of estimates fall outside "

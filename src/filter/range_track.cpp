@@ -38,6 +38,9 @@ std::string RangeTrackOptions::validate() const {
   if (!(range_delay_s >= 0) || !std::isfinite(range_delay_s)) return "range_delay_s: must be >= 0";
   if (!(start_window_s > 0)) return "start_window_s: must be > 0";
   if (!(max_gap_s > 0)) return "max_gap_s: must be > 0";
+  if (adaptive_window < 0) return "adaptive_window: must be >= 0";
+  if (!(adaptive_min_sigma_m > 0) || !std::isfinite(adaptive_min_sigma_m))
+    return "adaptive_min_sigma_m: must be > 0";
   if (std::string e = kalman.validate(); !e.empty()) return "kalman." + e;
   return {};
 }
@@ -63,8 +66,21 @@ struct RangeTrack::Impl {
     double range_m = 0;
   };
   std::map<std::string, Latest, std::less<>> latest;  // corrected, per anchor (for a start)
+  std::map<std::string, CovarianceMatching, std::less<>> noise;  // adaptive R, per anchor
   Track<2> t2;
   Track<3> t3;
+
+  CovarianceMatching& noise_of(const std::string& id) {
+    auto it = noise.find(id);
+    if (it == noise.end()) {
+      CovarianceMatching cm;
+      cm.r_m2 = o.range_sigma_m * o.range_sigma_m;
+      cm.floor_m2 = o.adaptive_min_sigma_m * o.adaptive_min_sigma_m;
+      cm.window = o.adaptive_window;
+      it = noise.emplace(id, cm).first;
+    }
+    return it->second;
+  }
 
   template <int D>
   std::optional<PositionRecord> push(Track<D>& tr, const RangeRecord& r, const Vec3& anchor, double rho) {
@@ -104,10 +120,14 @@ struct RangeTrack::Impl {
       }
       DelayedRangeMeasurement<D> m;
       m.anchor = anchor;
-      m.sigma_m = o.range_sigma_m;
+      CovarianceMatching* cm = o.adaptive_window > 0 ? &noise_of(r.anchor) : nullptr;
+      m.sigma_m = cm ? std::sqrt(cm->r_m2) : o.range_sigma_m;
       m.delay_s = o.range_delay_s;
       m.height_m = h;
-      const UpdateStatus s = tr.kf->update(m, rho).status;
+      const auto u = tr.kf->update(m, rho);
+      const UpdateStatus s = u.status;
+      if (cm && (s == UpdateStatus::kAccepted || s == UpdateStatus::kGated))
+        cm->add(u.innovation(0), u.innovation_cov(0, 0));  // not kReopened: its S is inflated
       if (s == UpdateStatus::kGated) ++c.gated;
       if (s == UpdateStatus::kReopened) ++c.reopened;
       if (applied(s)) {

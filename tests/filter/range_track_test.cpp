@@ -1,11 +1,18 @@
 // filter::RangeTrack on hand-made, noise-free range streams with closed-form truth: a tag
-// walking a straight line at constant velocity past four anchors. No random draws.
+// walking a straight line at constant velocity past four anchors; and the adaptive range noise
+// (covariance matching) on seeded simulated ranges whose sigma the filter's prior gets wrong.
 #include "uwb/filter/range_track.hpp"
 
 #include <gtest/gtest.h>
 
+#include <boost/math/distributions/chi_squared.hpp>
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
 #include <vector>
+
+#include "uwb/core/random.hpp"
+#include "uwb/model/constant_velocity.hpp"
 
 using namespace uwb;
 using namespace uwb::filter;
@@ -127,6 +134,14 @@ TEST(RangeTrack, UnknownAnchorAndLongGap) {
 }
 
 TEST(RangeTrack, OptionsValidateNameTheField) {
+  {
+    RangeTrackOptions o;
+    o.adaptive_window = -1;
+    EXPECT_EQ(o.validate().rfind("adaptive_window", 0), 0u) << o.validate();
+    o.adaptive_window = 50;
+    o.adaptive_min_sigma_m = 0;
+    EXPECT_EQ(o.validate().rfind("adaptive_min_sigma_m", 0), 0u) << o.validate();
+  }
   RangeTrackOptions o;
   o.range_sigma_m = 0;
   EXPECT_EQ(o.validate().rfind("range_sigma_m", 0), 0u);
@@ -152,4 +167,104 @@ TEST(DelayedRangeMeasurement, JacobianMatchesCentralDifferences) {
     const double num = (m.predict(xp)(0) - m.predict(xm)(0)) / (2 * kStep);
     EXPECT_NEAR(J(0, i), num, 1e-8) << "column " << i;
   }
+}
+
+namespace {
+
+// Mean 2-D NEES over `runs` simulated walks: a constant-velocity tag (white acceleration of
+// density q, the filter's own model) inside a 20 m square of four anchors, one range every
+// 25 ms round-robin with Gaussian noise of sigma `true_sigma_m`; the filter's prior sigma is
+// 0.1 m. The NEES is taken every 2 s from 10 s to 30 s (`samples` counts them).
+double simulated_mean_nees(int adaptive_window, double true_sigma_m, Rng& rng, int runs, int* samples) {
+  Site s;
+  const auto add = [&](const char* id, Vec3 p) {
+    Anchor a;
+    a.id = id;
+    a.p_world = p;
+    s.anchors.push_back(a);
+  };
+  add("A", Vec3(-10, -10, 2.0));
+  add("B", Vec3(10, -10, 0.5));
+  add("C", Vec3(10, 10, 2.0));
+  add("D", Vec3(-10, 10, 0.5));
+  constexpr double kQ = 0.005, kDt = 0.025;
+  RangeTrackOptions o;
+  o.solve.dim = 2;
+  o.solve.known_height_m = kHeight_m;
+  o.range_sigma_m = 0.1;
+  o.q_m2ps3 = kQ;
+  o.adaptive_window = adaptive_window;
+  const model::ConstantVelocity<2> f{kDt, kQ};
+  const Eigen::Matrix4d sqrtQ = f.noise().llt().matrixL();
+  double sum = 0;
+  *samples = 0;
+  for (int run = 0; run < runs; ++run) {
+    RangeTrack track(s, o);
+    Eigen::Vector4d x(0, 0, 0.3, -0.2);
+    int next_sample = 400;  // steps of 25 ms: 10 s
+    for (int k = 0; k <= 1200; ++k) {
+      if (k > 0) x = f.predict(x) + sqrtQ * rng.normal_vector<4>();
+      const Anchor& a = s.anchors[static_cast<std::size_t>(k % 4)];
+      RangeRecord r;
+      r.t = k * kDt;
+      r.tag = "tag";
+      r.anchor = a.id;
+      r.range_m = (Vec3(x(0), x(1), kHeight_m) - a.p_world).norm() + true_sigma_m * rng.normal();
+      const auto est = track.push(r);
+      if (k == next_sample && est) {
+        const Eigen::Vector2d e(est->x - x(0), est->y - x(1));
+        const Eigen::Matrix2d P = unpack_cov(est->cov).topLeftCorner<2, 2>();
+        sum += e.dot(P.ldlt().solve(e));
+        ++*samples;
+        next_sample += 80;  // 2 s
+      }
+    }
+  }
+  return sum / *samples;
+}
+
+}  // namespace
+
+// Covariance matching (Mehra 1972; Mohamed & Schwarz 1999): with the ranges' sigma three times
+// the filter's prior, the fixed filter is over-confident and the adaptive one is consistent.
+TEST(RangeTrackAdaptiveNoise, CovarianceMatchingRestoresConsistencyWhenThePriorSigmaIsWrong) {
+  const std::uint64_t seed = 20261223;
+  std::printf("[ seed     ] %llu\n", static_cast<unsigned long long>(seed));
+  constexpr int kRuns = 40;
+  int n_fixed = 0, n_adapt = 0;
+  Rng rng_fixed(seed), rng_adapt(seed);  // the same walks and noise for both
+  const double fixed = simulated_mean_nees(0, 0.3, rng_fixed, kRuns, &n_fixed);
+  const double adapt = simulated_mean_nees(50, 0.3, rng_adapt, kRuns, &n_adapt);
+  ASSERT_EQ(n_fixed, n_adapt);
+  // Samples 2 s apart are close to independent; the mean of n chi2(2) draws is chi2(2n) / n.
+  const auto chi2 = [](double p, double dof) {
+    return boost::math::quantile(boost::math::chi_squared_distribution<double>(dof), p);
+  };
+  const double lo = chi2(0.0005, 2.0 * n_adapt) / n_adapt, hi = chi2(0.9995, 2.0 * n_adapt) / n_adapt;
+  std::printf("[ nees     ] %d samples: fixed sigma 0.1 m %.3f, adaptive (window 50) %.3f, "
+              "99.9 %% bounds [%.3f, %.3f]\n", n_adapt, fixed, adapt, lo, hi);
+  EXPECT_GT(adapt, lo);
+  EXPECT_LT(adapt, hi);
+  EXPECT_GT(fixed, hi);
+}
+
+TEST(RangeTrackAdaptiveNoise, CovarianceMatchingEstimatorTracksAKnownVarianceAndKeepsItsFloor) {
+  // Innovations of variance s = H P H^T + R_true with H P H^T = 0.01: R_hat converges to R_true.
+  const std::uint64_t seed = 7;
+  std::printf("[ seed     ] %llu\n", static_cast<unsigned long long>(seed));
+  Rng rng(seed);
+  CovarianceMatching cm;
+  cm.r_m2 = 0.01;
+  cm.floor_m2 = 4e-4;
+  cm.window = 200;
+  constexpr double kHph = 0.01, kRTrue = 0.09;
+  double mean = 0;
+  for (int k = 0; k < 20000; ++k) {
+    cm.add(std::sqrt(kHph + kRTrue) * rng.normal(), kHph + cm.r_m2);
+    if (k >= 10000) mean += cm.r_m2 / 10000;
+  }
+  EXPECT_NEAR(mean, kRTrue, 0.1 * kRTrue);
+  // Innovations smaller than H P H^T alone drive the estimate to the floor, never below.
+  for (int k = 0; k < 5000; ++k) cm.add(0.01 * rng.normal(), kHph + cm.r_m2);
+  EXPECT_DOUBLE_EQ(cm.r_m2, 4e-4);
 }

@@ -18,6 +18,19 @@
 /// model then reads h(x) = |p - range_delay_s * v - a| (the constant-velocity state's own
 /// position at that earlier instant); 0 (default) is the plain |p - a|.
 ///
+/// Adaptive range noise (off by default). With `adaptive_window` = N > 0 each anchor's range
+/// variance is estimated from its own innovations by covariance matching (Mehra 1972,
+/// "Approaches to adaptive filtering", IEEE TAC 17(5); Mohamed & Schwarz 1999, "Adaptive Kalman
+/// filtering for INS/GPS", J. Geodesy 73): E[nu^2] = H P- H^T + R, so
+///   R_hat <- R_hat + (nu^2 - H P- H^T - R_hat) / N
+/// (exponential forgetting with an effective window of N innovations, started at
+/// range_sigma_m^2), floored at adaptive_min_sigma_m^2. Accepted and gated innovations feed it
+/// (leaving the gated ones out truncates the sample and drives R_hat down whenever the prior
+/// sigma is too small); re-opened ones, whose P- is inflated, do not. The start fix keeps
+/// range_sigma_m. It assumes white range noise: ranges whose errors are correlated in time (the
+/// Hanyang files' 3-sample averages) give innovations smaller than H P- H^T + R and drive R_hat
+/// to the floor, which is why it is off by default (docs/filters.md).
+///
 /// Each estimate is a PositionRecord at the range's time with the track's position covariance
 /// (the 2-D part in 2-D, z fixed at the known height with zero variance). No I/O.
 #pragma once
@@ -75,6 +88,12 @@ struct RangeTrackOptions {
   double start_window_s = 0.1;   ///< ranges this recent form the start fix [s]; > 0
   double max_gap_s = 2.0;        ///< no accepted range for longer restarts the track [s]; > 0
   KalmanOptions kalman;          ///< gate (0.999) and re-open rule
+  /// Covariance-matching window of the adaptive range noise (see the file comment), in
+  /// innovations per anchor (50: about 20 s at 10 Hz over 4 anchors); 0 (default) keeps
+  /// range_sigma_m fixed. >= 0.
+  int adaptive_window = 0;
+  /// Floor of the adaptive range sigma [m] (about the static bench scatter of a DWM1001). > 0.
+  double adaptive_min_sigma_m = 0.02;
 
   /// Empty when valid, otherwise "field: rule" for the first broken field.
   std::string validate() const;
@@ -88,6 +107,23 @@ struct RangeTrackCounters {
   std::uint64_t gated = 0;      ///< range updates held out by the gate
   std::uint64_t reopened = 0;   ///< re-opens after a run of gated ranges
   std::uint64_t starts = 0;     ///< (re)starts from a multilateration fix
+};
+
+/// Covariance matching of a scalar measurement's noise variance from its innovations (the
+/// estimator of RangeTrack's adaptive range noise; Mehra 1972, Mohamed & Schwarz 1999):
+/// R_hat <- max(floor, R_hat + (nu^2 - H P- H^T - R_hat) / window).
+struct CovarianceMatching {
+  double r_m2 = 0.01;       ///< current estimate of R [m^2]
+  double floor_m2 = 4e-4;   ///< lower bound of R [m^2]
+  int window = 50;          ///< effective number of innovations (forgetting 1 / window); >= 1
+
+  /// One innovation nu with innovation variance s = H P- H^T + r_m2 (computed with the current
+  /// estimate).
+  void add(double nu, double s) {
+    const double sample = nu * nu - (s - r_m2);
+    r_m2 += (sample - r_m2) / window;
+    if (!(r_m2 >= floor_m2)) r_m2 = floor_m2;
+  }
 };
 
 /// The track of one tag. Ranges must come in non-decreasing time.
