@@ -89,7 +89,7 @@ struct RangeTrackOptions {
   double max_gap_s = 2.0;        ///< no accepted range for longer restarts the track [s]; > 0
   KalmanOptions kalman;          ///< gate (0.999) and re-open rule
   /// Covariance-matching window of the adaptive range noise (see the file comment), in
-  /// innovations per anchor (50: about 20 s at 10 Hz over 4 anchors); 0 (default) keeps
+  /// innovations per anchor (50: 5 s at one range per anchor every 0.1 s); 0 (default) keeps
   /// range_sigma_m fixed. >= 0.
   int adaptive_window = 0;
   /// Floor of the adaptive range sigma [m] (about the static bench scatter of a DWM1001). > 0.
