@@ -45,7 +45,9 @@ std::string RangeTrackOptions::validate() const {
   return {};
 }
 
-namespace {
+// A named namespace, not an anonymous one: Track is a field type of RangeTrack::Impl
+// (-Wsubobject-linkage in the unity builds of make test).
+namespace range_track_detail {
 
 template <int D>
 struct Track {
@@ -55,9 +57,11 @@ struct Track {
   double t_accept_s = 0;   // last accepted (or start) time
 };
 
-}  // namespace
+}  // namespace range_track_detail
 
 struct RangeTrack::Impl {
+  template <int D>
+  using Track = range_track_detail::Track<D>;
   Site site;
   RangeTrackOptions o;
   RangeTrackCounters c;
