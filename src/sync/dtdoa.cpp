@@ -9,8 +9,6 @@
 #include <array>
 #include <atomic>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <cstring>
 #include <limits>
 #include <new>
@@ -314,7 +312,6 @@ struct DtdoaTag::Impl : detail::DtdoaHead {
   // The tracking filter (options track): in 3-D, or over x, y with the height known.
   std::unique_ptr<filter::FixTracker<3>> track3;
   std::unique_ptr<filter::FixTracker<2>> track2;
-  bool debug = std::getenv("UWB_DTDOA_DEBUG") != nullptr;
 
   const DtdoaCounters& counters() const noexcept {
     c.frames = frames;
@@ -615,11 +612,6 @@ struct DtdoaTag::Impl : detail::DtdoaHead {
     }
     if (g == 0) {
       ++c.rejected_fixes;
-      if (debug)
-        std::fprintf(stderr, "reject %s t %.3f status %s rms %.2f pairs %zu p %.2f %.2f %.2f\n", id.c_str(),
-                     t_fix, std::string(to_string(res.status)).c_str(),
-                     std::sqrt(res.cost / static_cast<double>(obs.size())), obs.size(), res.p_world.x(),
-                     res.p_world.y(), res.p_world.z());
       return DtdoaEvent::kCycle;
     }
     ++c.fixes;
