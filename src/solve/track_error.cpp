@@ -9,6 +9,7 @@
 
 #include "uwb/core/check.hpp"
 #include "uwb/core/chi_square.hpp"
+#include "uwb/core/stats.hpp"
 
 namespace uwb::solve {
 
@@ -34,13 +35,7 @@ bool interpolate_truth(std::span<const TruthRecord> truth, double t, Vec3& p_out
 
 double percentile(std::vector<double> v, double q) {
   UWB_CHECK(q >= 0 && q <= 100, "percentile: q must be in [0, 100]");
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  const double pos = q / 100.0 * static_cast<double>(v.size() - 1);
-  const auto lo = static_cast<std::size_t>(std::floor(pos));
-  const std::size_t hi = std::min(lo + 1, v.size() - 1);
-  if (v[hi] == v[lo]) return v[lo];  // also keeps two infinite neighbours from giving NaN
-  return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
+  return quantile(std::move(v), q / 100.0);
 }
 
 ErrorStats error_stats(const std::vector<double>& err) {

@@ -90,8 +90,8 @@ HeldTrackError held_track_error(std::span<const TruthRecord> truth,
                                 std::span<const double> instants, const TrackErrorOptions& opts = {},
                                 double long_hold_s = 0.5);
 
-/// Percentile q in [0, 100] of `values` with linear interpolation between order statistics
-/// (the numpy default, "linear"). 0 for an empty input.
+/// Percentile q in [0, 100] of `values`: uwb::quantile (core/stats.hpp) at q / 100, linear
+/// interpolation between order statistics (the numpy default). 0 for an empty input.
 double percentile(std::vector<double> values, double q);
 
 /// Summary statistics of a series of non-negative errors.
