@@ -5,14 +5,13 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "uwb/solve/multilateration.hpp"
-#include "uwb/solve/robust.hpp"
+#include "uwb/solve/solver_kind.hpp"
 
 namespace uwb::solve {
 
 std::string RangeTrackerOptions::validate() const {
   if (std::string e = solve.validate(); !e.empty()) return "solve." + e;
-  if (solver == TrackerSolver::kRobust)
+  if (solver == SolverKind::kRobust)
     if (std::string e = robust.validate(); !e.empty()) return "robust." + e;
   if (!(bias.b1 > -1.0) || !std::isfinite(bias.b0_m)) return "bias: b1 must be > -1, b0 finite";
   if (!std::isfinite(sigma.s0_m) || !std::isfinite(sigma.s1) || !(sigma.floor_m > 0))
@@ -70,16 +69,7 @@ std::optional<TrackerFix> RangeTracker::push(double t, std::span<const RangeReco
   }
 
   const Vec3* start = last_p_ ? &*last_p_ : nullptr;
-  Result res;
-  switch (opts_.solver) {
-    case TrackerSolver::kLinear: res = solve_linear(obs, opts_.solve); break;
-    case TrackerSolver::kWls: res = solve_wls(obs, opts_.solve); break;
-    case TrackerSolver::kGaussNewton: res = solve_gauss_newton(obs, opts_.solve, start); break;
-    case TrackerSolver::kLevenbergMarquardt:
-      res = solve_levenberg_marquardt(obs, opts_.solve, start);
-      break;
-    case TrackerSolver::kRobust: res = solve_robust(obs, opts_.solve, opts_.robust, start); break;
-  }
+  Result res = solve_ranges(opts_.solver, obs, opts_.solve, opts_.robust, start);
   ++counters_.solve_status[std::string(to_string(res.status))];
   if (res.status != SolveStatus::kOk) return std::nullopt;
 

@@ -32,15 +32,17 @@
 #include "uwb/solve/dop.hpp"
 #include "uwb/solve/epochs.hpp"
 #include "uwb/solve/problem.hpp"
+#include "uwb/solve/solver_kind.hpp"
 
 namespace uwb::solve {
 
-enum class TrackerSolver { kLinear, kWls, kGaussNewton, kLevenbergMarquardt, kRobust };
+/// The solver choice is the one of every processor (solver_kind.hpp); the old name stays.
+using TrackerSolver = SolverKind;
 
 struct RangeTrackerOptions {
   Options solve;                  ///< dimension, known height, iteration limits
-  TrackerSolver solver = TrackerSolver::kGaussNewton;
-  RobustOptions robust;           ///< used with TrackerSolver::kRobust
+  SolverKind solver = SolverKind::kGaussNewton;
+  RobustOptions robust;           ///< used with SolverKind::kRobust
   model::RangeBias bias;          ///< default: no bias
   model::RangeSigma sigma;        ///< default: 0.1 m for every range
   double range_jump_m = 0;        ///< range-jump gate threshold [m]; 0 disables the gate
