@@ -37,6 +37,13 @@
 /// Hanyang authors' LS does), every record opens one epoch of its own: that record plus, per
 /// other anchor (pair), the latest record of the same tag less than window_s older. Epochs
 /// overlap; `Repeats::kLatest` is implied.
+/// The incremental form (EpochCutter, for a processor fed one record at a time) applies the same
+/// rules to records as they arrive, in time order per tag. It cannot see the whole stream, so a
+/// tag's period is the median of the last kPeriodWindow same-anchor intervals seen so far (off
+/// until kMinPeriodIntervals of them), where group_epochs takes the median over the whole tag;
+/// on a stream with a steady period the two cut the same epochs (tests/solve/locator_test.cpp),
+/// and they can differ in the first rounds of a tag (period not yet known) or where its period
+/// changes. An epoch closes when the record that closes it arrives (or at flush()).
 #pragma once
 
 #include <algorithm>
@@ -62,6 +69,9 @@ inline constexpr double kEpochTimeTolerance_s = 1e-6;
 
 /// Fewest same-anchor intervals from which a tag's period is estimated (epochs.hpp rule).
 inline constexpr std::size_t kMinPeriodIntervals = 3;
+
+/// Most recent same-anchor intervals from which EpochCutter estimates a tag's period.
+inline constexpr std::size_t kPeriodWindow = 256;
 
 /// What a second measurement of an anchor (pair) does to an open epoch.
 enum class Repeats {
@@ -206,5 +216,139 @@ std::vector<Epoch> group_epochs(std::span<const Rec> records, const EpochOptions
   for (auto& [t, e] : opened) out.push_back(std::move(e));
   return out;
 }
+
+/// One epoch closed by EpochCutter, holding copies of its records (in arrival order).
+template <class Rec>
+struct CutEpoch {
+  std::string tag;
+  double t = 0;       ///< mean time of the records [s]
+  double t_open = 0;  ///< time of its first record [s]
+  double t_last = 0;  ///< latest record time [s]
+  std::vector<Rec> records;
+};
+
+/// group_epochs one record at a time (rules and the one difference in the file comment).
+/// Records of one tag must arrive in time order (records of different tags interleave freely);
+/// a record older than its tag's previous one by more than kEpochTimeTolerance_s is refused.
+template <class Rec>
+class EpochCutter {
+ public:
+  /// `opts.sliding` is not supported (checked).
+  explicit EpochCutter(EpochOptions opts = {}) : opts_(opts) {
+    UWB_CHECK(opts_.window_s > kEpochTimeTolerance_s, "EpochOptions::window_s must be > 0");
+    UWB_CHECK(!opts_.sliding, "EpochCutter: sliding epochs are not supported");
+  }
+
+  /// Adds `r`; an epoch it closes is appended to `closed`. False (and nothing done) when `r` is
+  /// older than its tag's previous record.
+  bool push(const Rec& r, std::vector<CutEpoch<Rec>>& closed) {
+    TagState& s = tags_[r.tag];
+    if (s.seen && r.t < s.t_prev - kEpochTimeTolerance_s) return false;
+    s.seen = true;
+    s.add_interval(r, opts_.repeats == Repeats::kClose);
+    auto key = detail::anchor_key(r);
+    auto found = std::find(s.keys.begin(), s.keys.end(), key);
+    if (!s.open.records.empty()) {
+      const double period_s = s.period();
+      const std::optional<std::int64_t> seq = detail::seq_of(s.open.records.front());
+      const double max_gap_s = seq ? opts_.window_s : 0.5 * period_s;
+      const double max_span_s = seq ? opts_.window_s : std::min(opts_.window_s, period_s);
+      bool close = !detail::within(s.open.t_open, r.t, max_span_s) ||
+                   !detail::within(s.t_prev, r.t, max_gap_s);
+      const auto r_seq = detail::seq_of(r);
+      close = close || (seq && r_seq && *r_seq != *seq);
+      close = close || (found != s.keys.end() && opts_.repeats == Repeats::kClose);
+      if (close) {
+        closed.push_back(s.take());
+        found = s.keys.end();
+      } else if (found != s.keys.end() && opts_.repeats == Repeats::kLatest) {
+        const auto pos = found - s.keys.begin();
+        s.keys.erase(found);
+        s.open.records.erase(s.open.records.begin() + pos);
+      }
+    }
+    if (s.open.records.empty()) {
+      s.open.tag = r.tag;
+      s.open.t_open = r.t;
+    }
+    s.t_prev = r.t;
+    s.keys.push_back(std::move(key));
+    s.open.records.push_back(r);
+    return true;
+  }
+
+  /// Closes every open epoch, appended in (t_open, tag) order.
+  void flush(std::vector<CutEpoch<Rec>>& closed) {
+    std::vector<CutEpoch<Rec>> open;
+    for (auto& [tag, s] : tags_)
+      if (!s.open.records.empty()) open.push_back(s.take());
+    std::stable_sort(open.begin(), open.end(), [](const auto& a, const auto& b) {
+      return std::tie(a.t_open, a.tag) < std::tie(b.t_open, b.tag);
+    });
+    for (auto& e : open) closed.push_back(std::move(e));
+  }
+
+  /// Epochs open now (one per tag at most).
+  std::size_t open_epochs() const {
+    std::size_t n = 0;
+    for (const auto& [tag, s] : tags_) n += !s.open.records.empty();
+    return n;
+  }
+
+ private:
+  using Key = decltype(detail::anchor_key(std::declval<const Rec&>()));
+  struct TagState {
+    bool seen = false;
+    double t_prev = 0;
+    CutEpoch<Rec> open;
+    std::vector<Key> keys;  // the open epoch's anchor keys, in its records' order
+    std::map<Key, double> last_t;
+    std::vector<double> gaps;  // ring of the last kPeriodWindow intervals
+    std::size_t next_gap = 0;
+    std::optional<double> period_s;
+    bool period_stale = false;
+
+    void add_interval(const Rec& r, bool wanted) {
+      if (!wanted) return;
+      const auto [it, fresh] = last_t.try_emplace(detail::anchor_key(r), r.t);
+      if (fresh) return;
+      const double gap = r.t - it->second;
+      it->second = r.t;
+      if (!(gap > kEpochTimeTolerance_s)) return;
+      if (gaps.size() < kPeriodWindow) {
+        gaps.push_back(gap);
+      } else {
+        gaps[next_gap] = gap;
+        next_gap = (next_gap + 1) % kPeriodWindow;
+      }
+      period_stale = true;
+    }
+    double period() {
+      if (period_stale) {
+        period_stale = false;
+        period_s.reset();
+        if (gaps.size() >= kMinPeriodIntervals) {
+          std::vector<double> g = gaps;  // the median as group_epochs takes it
+          const auto mid = g.begin() + static_cast<std::ptrdiff_t>(g.size() / 2);
+          std::nth_element(g.begin(), mid, g.end());
+          period_s = *mid;
+        }
+      }
+      return period_s.value_or(std::numeric_limits<double>::infinity());
+    }
+    CutEpoch<Rec> take() {
+      CutEpoch<Rec> e = std::move(open);
+      open = CutEpoch<Rec>{};
+      keys.clear();
+      double sum = 0;
+      for (const Rec& q : e.records) sum += q.t;
+      e.t = sum / static_cast<double>(e.records.size());
+      e.t_last = e.records.back().t;
+      return e;
+    }
+  };
+  EpochOptions opts_;
+  std::map<std::string, TagState, std::less<>> tags_;
+};
 
 }  // namespace uwb::solve
