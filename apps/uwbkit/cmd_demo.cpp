@@ -13,7 +13,8 @@
 // is the fraction of the run's cycles (duration / cycle_s, per tag) that produced a written
 // (accepted) fix; update rate is fixes per second of the run; errors are 2-D (x, y) and 3-D
 // against the truth linearly interpolated at the fix time (solve::track_error, fixes outside
-// the truth span are not scored).
+// the truth span are not scored). The scoring is uwb::solve::score_tag / score_run
+// (solve/track_score.hpp).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -30,6 +31,7 @@
 #include "uwb/io/track_store.hpp"
 #include "uwb/sim/simulator.hpp"
 #include "uwb/solve/track_error.hpp"
+#include "uwb/solve/track_score.hpp"
 #include "uwb/sync/dtdoa.hpp"
 
 namespace uwbkit {
@@ -104,7 +106,6 @@ std::uint64_t anomaly_total(const uwb::sync::DtdoaCounters& c) {
 struct TagTrack {
   std::vector<uwb::TruthRecord> truth;
   std::vector<uwb::PositionRecord> fixes;
-  uwb::solve::TrackError err;
 };
 
 constexpr int kShownTags = 3;
@@ -257,54 +258,39 @@ int run_demo(const DemoArgs& a) {
   const double cycle_s = cycle_of(*proto, site.anchors.size() - 1);
   const auto cycles = static_cast<std::int64_t>(std::floor(s.duration_s / cycle_s));
   const auto per_tag = engine.per_tag();
-  uwb::solve::TrackErrorOptions eo;
-  eo.edge = uwb::solve::TruthEdge::kDrop;
-  std::vector<double> all2, all3;
-  // Per scored fix: its error against its own covariance; the fixes written ok, and all of them
-  // (with those flagged inconsistent).
-  std::vector<double> nees2, nees3, nees2_all;
+  uwb::solve::TagScoreOptions so;
+  so.error.edge = uwb::solve::TruthEdge::kDrop;
+  so.slots = cycles;
+  so.duration_s = s.duration_s;
+  so.nees_3d = !a.height_m;
+  std::vector<uwb::solve::TagScore> scores;
   std::vector<uwb::io::TagSummary> summaries;
   std::vector<uwb::io::Anomaly> anomalies;
-  std::size_t n_fixes = 0, n_unscored = 0;
   for (auto& [id, tr] : tracks) {
     std::sort(tr.truth.begin(), tr.truth.end(), [](const auto& x, const auto& y) { return x.t < y.t; });
-    tr.err = uwb::solve::track_error(tr.truth, tr.fixes, eo);
-    all2.insert(all2.end(), tr.err.err_2d_m.begin(), tr.err.err_2d_m.end());
-    all3.insert(all3.end(), tr.err.err_3d_m.begin(), tr.err.err_3d_m.end());
-    for (std::size_t i = 0; i < tr.err.index.size(); ++i) {
-      const uwb::PositionRecord& f = tr.fixes[tr.err.index[i]];
-      const uwb::Vec3 e = uwb::Vec3(f.x, f.y, f.z) - tr.err.truth[i];
-      const uwb::Mat3 cov = uwb::unpack_cov(f.cov);
-      const double q = uwb::solve::position_nees(e, cov, 2);
-      nees2_all.push_back(q);
-      if (f.status != "ok") continue;
-      nees2.push_back(q);
-      if (!a.height_m) nees3.push_back(uwb::solve::position_nees(e, cov, 3));
-    }
-    n_fixes += tr.fixes.size();
-    n_unscored += tr.err.n_dropped;
+    scores.push_back(uwb::solve::score_tag(tr.truth, tr.fixes, so));
+    const uwb::solve::TagScore& sc = scores.back();
     uwb::io::TagSummary g;
     g.id = id;
-    g.fixes = static_cast<std::int64_t>(tr.fixes.size());
+    g.fixes = static_cast<std::int64_t>(sc.fixes);
     g.cycles = cycles;
-    g.availability = cycles > 0 ? static_cast<double>(g.fixes) / static_cast<double>(cycles) : 0;
-    g.update_rate_hz = static_cast<double>(g.fixes) / s.duration_s;
-    g.rmse_2d_m = tr.err.stats_2d.rmse;
-    g.rmse_3d_m = tr.err.stats_3d.rmse;
-    g.p95_2d_m = tr.err.stats_2d.p95;
-    g.p95_3d_m = tr.err.stats_3d.p95;
+    g.availability = sc.availability;
+    g.update_rate_hz = sc.update_rate_hz;
+    g.rmse_2d_m = sc.err.stats_2d.rmse;
+    g.rmse_3d_m = sc.err.stats_3d.rmse;
+    g.p95_2d_m = sc.err.stats_2d.p95;
+    g.p95_3d_m = sc.err.stats_3d.p95;
     summaries.push_back(g);
     if (auto c = per_tag.find(id); c != per_tag.end())
       for (const auto& [kind, n] : anomaly_counts(c->second))
         if (n) anomalies.push_back({id, kind, static_cast<std::int64_t>(n)});
   }
-  const uwb::solve::ErrorStats o2 = uwb::solve::error_stats(all2), o3 = uwb::solve::error_stats(all3);
-  const uwb::solve::NeesStats q2 = uwb::solve::nees_stats(nees2, 2), q3 = uwb::solve::nees_stats(nees3, 3);
-  const uwb::solve::NeesStats q2_all = uwb::solve::nees_stats(nees2_all, 2);
+  const uwb::solve::RunScore run = uwb::solve::score_run(scores, so);
+  const uwb::solve::ErrorStats &o2 = run.stats_2d, &o3 = run.stats_3d;
+  const uwb::solve::NeesStats &q2 = run.nees_2d_ok, &q3 = run.nees_3d_ok, &q2_all = run.nees_2d_all;
+  const std::size_t n_fixes = run.fixes, n_unscored = run.unscored;
   const uwb::sync::DtdoaCounters tot = engine.totals();
-  const double avail = cycles > 0 ? static_cast<double>(n_fixes) /
-                                        (static_cast<double>(cycles) * static_cast<double>(tag_ids.size()))
-                                  : 0;
+  const double avail = run.availability;
 
   // ---- write
   fs::create_directories(a.out);
@@ -328,7 +314,7 @@ int run_demo(const DemoArgs& a) {
     store.set_summary("tracking", a.track ? "constant velocity" : "off");
     store.set_summary("fixes", static_cast<double>(n_fixes));
     store.set_summary("availability", avail);
-    store.set_summary("update_rate_hz", static_cast<double>(n_fixes) / s.duration_s / static_cast<double>(tag_ids.size()));
+    store.set_summary("update_rate_hz", run.update_rate_hz);
     store.set_summary("rmse_2d_m", o2.rmse);
     store.set_summary("rmse_3d_m", o3.rmse);
     store.set_summary("p95_2d_m", o2.p95);
@@ -356,7 +342,7 @@ int run_demo(const DemoArgs& a) {
   char title[256];
   std::snprintf(title, sizeof title, "uwbkit demo: %s, %zu tags, %.3g s, DTDoA - 2-D RMSE %.3f m, p95 %.3f m",
                 s.name.c_str(), tag_ids.size(), s.duration_s, o2.rmse, o2.p95);
-  plot_demo(dir / "demo.png", s, site, tracks, all2, all3, title);
+  plot_demo(dir / "demo.png", s, site, tracks, run.err_2d_m, run.err_3d_m, title);
   const double t_total = std::chrono::duration<double>(Clock::now() - t_start).count();
 
   // ---- report
@@ -375,7 +361,7 @@ int run_demo(const DemoArgs& a) {
   std::printf("demo: %zu tags, %.3g s, cycle %.1f ms: %zu fixes (%zu not scored: outside the truth span), "
               "availability %.1f %%, update rate %.2f Hz per tag\n",
               tag_ids.size(), s.duration_s, cycle_s * 1e3, n_fixes, n_unscored, 100 * avail,
-              static_cast<double>(n_fixes) / s.duration_s / static_cast<double>(tag_ids.size()));
+              run.update_rate_hz);
   std::printf("demo: overall RMSE 2-D %.3f m, 3-D %.3f m; 95th percentile 2-D %.3f m, 3-D %.3f m; "
               "max 2-D %.3f m, 3-D %.3f m\n",
               o2.rmse, o3.rmse, o2.p95, o3.p95, o2.max, o3.max);

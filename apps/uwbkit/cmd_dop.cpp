@@ -94,8 +94,6 @@ int run_dop(const DopArgs& a) {
   std::ofstream out(a.out);
   if (!out) throw std::runtime_error(a.out + ": cannot open for writing");
   out << "x,y,hdop,vdop,pdop,gdop,crlb_rms_m,status\n" << std::setprecision(10);
-  std::size_t ok = 0;
-  double best = INFINITY, worst = 0;
   for (const auto& c : map) {
     const bool good = c.dop.status == uwb::SolveStatus::kOk;
     out << c.x << "," << c.y << ",";
@@ -104,15 +102,11 @@ int run_dop(const DopArgs& a) {
     else
       out << ",,,,";
     out << "," << uwb::to_string(c.dop.status) << "\n";
-    if (good) {
-      ++ok;
-      best = std::min(best, c.dop.pdop);
-      worst = std::max(worst, c.dop.pdop);
-    }
   }
   out.close();
-  std::cerr << "dop: " << map.size() << " cells, " << ok << " with usable geometry";
-  if (ok) std::cerr << ", PDoP from " << best << " to " << worst;
+  const uwb::solve::MapSummary sum = uwb::solve::summarize_map(map);
+  std::cerr << "dop: " << sum.cells << " cells, " << sum.usable << " with usable geometry";
+  if (sum.usable) std::cerr << ", PDoP from " << sum.pdop_min << " to " << sum.pdop_max;
   std::cerr << "\ndop: wrote " << a.out << "\n";
   if (!a.plot.empty()) {
     const int column = a.metric == "hdop" ? 3 : a.metric == "crlb" ? 7 : 5;

@@ -13,6 +13,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 
 #include "uwb/model/range_model.hpp"
@@ -231,6 +232,18 @@ std::vector<MapCell> dop_map(const std::vector<Vec3>& anchors, const std::vector
     }
   }
   return cells;
+}
+
+MapSummary summarize_map(const std::vector<MapCell>& map) {
+  MapSummary m;
+  m.cells = map.size();
+  for (const MapCell& c : map) {
+    if (c.dop.status != SolveStatus::kOk) continue;
+    m.pdop_min = m.usable == 0 ? c.dop.pdop : std::min(m.pdop_min, c.dop.pdop);
+    m.pdop_max = m.usable == 0 ? c.dop.pdop : std::max(m.pdop_max, c.dop.pdop);
+    ++m.usable;
+  }
+  return m;
 }
 
 }  // namespace uwb::solve

@@ -3,6 +3,7 @@
 /// for ranging and for TDoA, at one point and over a grid for site planning.
 #pragma once
 
+#include <cstddef>
 #include <vector>
 
 #include "uwb/core/status.hpp"
@@ -52,5 +53,14 @@ enum class MapKind { kRange, kTdoa };
 std::vector<MapCell> dop_map(const std::vector<Vec3>& anchors, const std::vector<double>& sigma_m,
                              double xmin, double xmax, double ymin, double ymax, double step,
                              double z, MapKind kind, const Options& opts = {});
+
+/// What a planning map holds: its cells, those with usable geometry (status kOk), and the PDoP
+/// range over them (both 0 when none is usable).
+struct MapSummary {
+  std::size_t cells = 0;
+  std::size_t usable = 0;
+  double pdop_min = 0, pdop_max = 0;
+};
+MapSummary summarize_map(const std::vector<MapCell>& map);
 
 }  // namespace uwb::solve
