@@ -2,7 +2,8 @@
 // anchor's bias and sigma from its `range` records against the true distance, which comes from
 // the `truth` records of the tag and the anchor (a simulation's output, or a motion-capture
 // recording converted to truth records), interpolated at each range's time. Writes the
-// calibration file `uwbkit follow --calibration` loads (docs/follow.md).
+// calibration file `uwbkit follow --calibration` loads (docs/follow.md). The pairing and the fit
+// are uwb::follow::pair_ranges_with_truth and calibrate_anchor (follow/calibration.hpp).
 #include <algorithm>
 #include <cstdio>
 #include <map>
@@ -29,53 +30,26 @@ struct CalibrateArgs {
   bool lenient = false;
 };
 
-// Linear interpolation of one device's truth; nullopt outside its span or across a gap > 1 s.
-class TruthTrack {
- public:
-  void add(const uwb::TruthRecord& r) { pts_.push_back({r.t, uwb::Vec3(r.x, r.y, r.z)}); }
-  void sort() {
-    std::sort(pts_.begin(), pts_.end(), [](const auto& a, const auto& b) { return a.t < b.t; });
-  }
-  std::optional<uwb::Vec3> at(double t) const {
-    if (pts_.empty() || t < pts_.front().t || t > pts_.back().t) return std::nullopt;
-    const auto it = std::lower_bound(pts_.begin(), pts_.end(), t,
-                                     [](const Pt& p, double v) { return p.t < v; });
-    if (it->t == t) return it->p;
-    const Pt& b = *it;
-    const Pt& a = *(it - 1);
-    if (b.t - a.t > 1.0) return std::nullopt;
-    const double w = (t - a.t) / (b.t - a.t);
-    return uwb::Vec3(a.p + w * (b.p - a.p));
-  }
-  bool empty() const { return pts_.empty(); }
-
- private:
-  struct Pt {
-    double t;
-    uwb::Vec3 p;
-  };
-  std::vector<Pt> pts_;
-};
-
 int run_calibrate(const CalibrateArgs& a) {
   if (!(a.trim >= 0 && a.trim < 0.25)) throw std::invalid_argument("--trim: must be in [0, 0.25)");
   uwb::io::ReadReport report;
   const std::vector<uwb::Record> records = read_records(a.records, a.lenient, report);
   std::fprintf(stderr, "calibrate: %s\n", report.summary().c_str());
-  std::map<std::string, TruthTrack> truth;
-  std::vector<const uwb::RangeRecord*> ranges;
+  std::map<std::string, std::vector<uwb::TruthRecord>> truth;
+  std::vector<uwb::RangeRecord> ranges;
   std::set<std::string> tags;
   std::vector<std::string> seen_anchors;
   for (const auto& r : records) {
-    if (const auto* t = std::get_if<uwb::TruthRecord>(&r)) truth[t->id].add(*t);
+    if (const auto* t = std::get_if<uwb::TruthRecord>(&r)) truth[t->id].push_back(*t);
     if (const auto* g = std::get_if<uwb::RangeRecord>(&r)) {
-      ranges.push_back(g);
+      ranges.push_back(*g);
       tags.insert(g->tag);
       if (std::find(seen_anchors.begin(), seen_anchors.end(), g->anchor) == seen_anchors.end())
         seen_anchors.push_back(g->anchor);
     }
   }
-  for (auto& [id, tr] : truth) tr.sort();
+  for (auto& [id, tr] : truth)
+    std::sort(tr.begin(), tr.end(), [](const auto& x, const auto& y) { return x.t < y.t; });
   if (ranges.empty())
     throw uwb::io::InputError(a.records, 0, "", "no range records to calibrate from");
   std::string tag = a.tag;
@@ -102,23 +76,12 @@ int run_calibrate(const CalibrateArgs& a) {
     const auto tr = truth.find(id);
     if (tr == truth.end())
       throw uwb::io::InputError(a.records, 0, "", "no truth records of anchor '" + id + "'");
-    std::vector<double> rho, truth_m;
-    std::size_t untimed = 0;
-    for (const auto* g : ranges) {
-      if (g->tag != tag || g->anchor != id) continue;
-      const auto pt = truth.at(tag).at(g->t);
-      const auto pa = tr->second.at(g->t);
-      if (!pt || !pa) {
-        ++untimed;
-        continue;
-      }
-      rho.push_back(g->range_m);
-      truth_m.push_back((*pt - *pa).norm());
-    }
-    const uwb::follow::AnchorCalibration c = uwb::follow::calibrate_anchor(rho, truth_m, co);
+    const uwb::follow::RangeTruthSamples p =
+        uwb::follow::pair_ranges_with_truth(ranges, tag, id, truth.at(tag), tr->second);
+    const uwb::follow::AnchorCalibration c = uwb::follow::calibrate_anchor(p.range_m, p.truth_m, co);
     all_ok = all_ok && c.status == uwb::SolveStatus::kOk;
     std::printf("  %-8s %8d %10.1f %10.2f %10.1f %9d %9zu  %s\n", id.c_str(), c.n_samples,
-                1e3 * c.bias0_m, 1e3 * c.bias0_u_m, 1e3 * c.sigma_m, c.n_rejected, untimed,
+                1e3 * c.bias0_m, 1e3 * c.bias0_u_m, 1e3 * c.sigma_m, c.n_rejected, p.no_truth,
                 std::string(uwb::to_string(c.status)).c_str());
     file.ids.push_back(id);
     file.calibration.anchors.push_back(c);

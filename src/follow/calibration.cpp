@@ -6,6 +6,7 @@
 #include <cmath>
 #include <numbers>
 #include <numeric>
+#include <optional>
 
 #include "uwb/core/check.hpp"
 
@@ -176,6 +177,43 @@ AnchorCalibration calibrate_anchor(std::span<const double> range_m, std::span<co
   out.bias0_u_m = f.u0 / factor;  // step 5, with the corrected sigma
   out.bias_slope_u = f.u1 / factor;
   out.status = f.degenerate ? SolveStatus::kDegenerateGeometry : SolveStatus::kOk;
+  return out;
+}
+
+namespace {
+/// The truth of one track at t (pair_ranges_with_truth's rule).
+std::optional<Vec3> calibration_truth_at(std::span<const TruthRecord> track, double t, double max_gap_s) {
+  if (track.empty() || t < track.front().t || t > track.back().t) return std::nullopt;
+  const auto it = std::lower_bound(track.begin(), track.end(), t,
+                                   [](const TruthRecord& r, double v) { return r.t < v; });
+  const Vec3 b(it->x, it->y, it->z);
+  if (it->t == t) return b;
+  const TruthRecord& ra = *(it - 1);
+  const Vec3 a(ra.x, ra.y, ra.z);
+  if (it->t - ra.t > max_gap_s) return std::nullopt;
+  const double w = (t - ra.t) / (it->t - ra.t);
+  return Vec3(a + w * (b - a));
+}
+}  // namespace
+
+RangeTruthSamples pair_ranges_with_truth(std::span<const RangeRecord> ranges, std::string_view tag,
+                                         std::string_view anchor, std::span<const TruthRecord> tag_truth,
+                                         std::span<const TruthRecord> anchor_truth, double max_gap_s) {
+  for (const auto track : {tag_truth, anchor_truth})
+    for (std::size_t i = 1; i < track.size(); ++i)
+      UWB_CHECK(track[i].t >= track[i - 1].t, "pair_ranges_with_truth: truth must be sorted by time");
+  RangeTruthSamples out;
+  for (const RangeRecord& g : ranges) {
+    if (g.tag != tag || g.anchor != anchor) continue;
+    const auto pt = calibration_truth_at(tag_truth, g.t, max_gap_s);
+    const auto pa = calibration_truth_at(anchor_truth, g.t, max_gap_s);
+    if (!pt || !pa) {
+      ++out.no_truth;
+      continue;
+    }
+    out.range_m.push_back(g.range_m);
+    out.truth_m.push_back((*pt - *pa).norm());
+  }
   return out;
 }
 

@@ -196,5 +196,43 @@ TEST(Calibration, Table31AsRangeModels) {
   EXPECT_NEAR(models[2].correct(2.617).sigma_m, 0.038, 1e-15);
 }
 
+// pair_ranges_with_truth: a tag moving along x at 1 m/s, an anchor still at (0, 2, 0); truth at
+// 1 Hz from 0 to 5 s with samples 3 and 4 missing (a 3 s gap), ranges at 0.5 s steps.
+TEST(CalibrationSamples, PairsRangesWithInterpolatedTruthAndCountsTheRest) {
+  std::vector<TruthRecord> tag_truth, anchor_truth;
+  for (int k = 0; k <= 5; ++k) {
+    if (k == 3 || k == 4) continue;
+    tag_truth.push_back({double(k), "T", double(k), 0, 0, {}});
+  }
+  anchor_truth.push_back({0.0, "A", 0, 2, 0, {}});
+  anchor_truth.push_back({10.0, "A", 0, 2, 0, {}});
+  std::vector<RangeRecord> ranges;
+  for (int k = -1; k <= 12; ++k) {
+    RangeRecord r;
+    r.t = 0.5 * k;
+    r.tag = "T";
+    r.anchor = "A";
+    r.range_m = 100 + k;  // the measured value is passed through
+    ranges.push_back(r);
+    r.anchor = "B";  // another anchor's range: not this pair's
+    ranges.push_back(r);
+  }
+  const RangeTruthSamples s = pair_ranges_with_truth(ranges, "T", "A", tag_truth, anchor_truth);
+  // Paired: t = 0, 0.5, ..., 2 (5 ranges) and t = 5 (on the last sample). Not: t = -0.5 (before
+  // the truth), 2.5 ... 4.5 (inside the 3 s gap: 5 ranges), 5.5, 6 (after it).
+  ASSERT_EQ(s.range_m.size(), 6u);
+  EXPECT_EQ(s.no_truth, 8u);
+  for (std::size_t i = 0; i < 5; ++i) {
+    const double x = 0.5 * static_cast<double>(i);
+    EXPECT_EQ(s.range_m[i], 100 + static_cast<double>(i));
+    EXPECT_NEAR(s.truth_m[i], std::hypot(x, 2.0), 1e-12);
+  }
+  EXPECT_NEAR(s.truth_m[5], std::hypot(5.0, 2.0), 1e-12);
+  // A wider gap allowance pairs the ranges inside the gap too.
+  EXPECT_EQ(pair_ranges_with_truth(ranges, "T", "A", tag_truth, anchor_truth, 5.0).range_m.size(), 11u);
+  std::swap(tag_truth[0], tag_truth[1]);
+  EXPECT_THROW(pair_ranges_with_truth(ranges, "T", "A", tag_truth, anchor_truth), PreconditionError);
+}
+
 }  // namespace
 }  // namespace uwb::follow

@@ -24,10 +24,13 @@
 ///     OLS standard error of b0 for the affine one (and of b1).
 #pragma once
 
+#include <cstddef>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
+#include "uwb/core/records.hpp"
 #include "uwb/core/status.hpp"
 #include "uwb/model/range_model.hpp"
 
@@ -84,5 +87,20 @@ struct Calibration {
 /// The thesis's Table 3.1 as a Calibration (constant bias, n = 2000 per batch; uncertainty
 /// sigma / sqrt(2000), rejected counts not given by the thesis: left 0).
 Calibration thesis_table_3_1();
+
+/// Samples for calibrate_anchor from records: each `range` record of `tag` to `anchor` paired
+/// with the true tag-anchor distance at the range's time, from the truth tracks of the tag and
+/// of the anchor (each sorted by t, checked). Truth at t: the sample at t if there is one, else
+/// the linear blend of the two samples around t; none outside a track's span or between two
+/// samples more than `max_gap_s` apart (such ranges are counted in `no_truth`, not paired).
+struct RangeTruthSamples {
+  std::vector<double> range_m;  ///< measured ranges, in record order
+  std::vector<double> truth_m;  ///< true distances at their times
+  std::size_t no_truth = 0;     ///< ranges of the pair without truth at their time
+};
+RangeTruthSamples pair_ranges_with_truth(std::span<const RangeRecord> ranges, std::string_view tag,
+                                         std::string_view anchor, std::span<const TruthRecord> tag_truth,
+                                         std::span<const TruthRecord> anchor_truth,
+                                         double max_gap_s = 1.0);
 
 }  // namespace uwb::follow
