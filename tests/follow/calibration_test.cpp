@@ -197,15 +197,14 @@ TEST(Calibration, Table31AsRangeModels) {
 }
 
 // pair_ranges_with_truth: a tag moving along x at 1 m/s, an anchor still at (0, 2, 0); truth at
-// 1 Hz from 0 to 5 s with samples 3 and 4 missing (a 3 s gap), ranges at 0.5 s steps.
+// 1 Hz (the tag's from 0 to 5 s with samples 3 and 4 missing: a 3 s gap), ranges at 0.5 s steps.
 TEST(CalibrationSamples, PairsRangesWithInterpolatedTruthAndCountsTheRest) {
   std::vector<TruthRecord> tag_truth, anchor_truth;
   for (int k = 0; k <= 5; ++k) {
     if (k == 3 || k == 4) continue;
     tag_truth.push_back({double(k), "T", double(k), 0, 0, {}});
   }
-  anchor_truth.push_back({0.0, "A", 0, 2, 0, {}});
-  anchor_truth.push_back({10.0, "A", 0, 2, 0, {}});
+  for (int k = 0; k <= 10; ++k) anchor_truth.push_back({double(k), "A", 0, 2, 0, {}});
   std::vector<RangeRecord> ranges;
   for (int k = -1; k <= 12; ++k) {
     RangeRecord r;
