@@ -66,25 +66,6 @@ class TagSink final : public uwb::sim::Sink {
   uwb::sim::RecordSink inner_;
 };
 
-// The site the tags position against: every fixed anchor, the protocol's master marked.
-uwb::Site site_of(const uwb::sim::Scenario& s, const std::string& master) {
-  uwb::Site site;
-  for (const auto& d : s.devices) {
-    if (d.role == uwb::sim::Role::kTag) continue;
-    if (!d.body.empty()) throw std::invalid_argument("demo: anchor " + d.id + " is mounted on a body; the demo needs fixed anchors");
-    uwb::Anchor a;
-    a.id = d.id;
-    a.p_world = d.trajectory->position(0);
-    if (d.id == master) a.role = "master";
-    site.anchors.push_back(a);
-  }
-  return site;
-}
-
-double cycle_of(const uwb::sim::DtdoaProtocol& p, std::size_t n_anchors) {
-  return p.cycle_s > 0 ? p.cycle_s : static_cast<double>(n_anchors + 1) * p.slot_s;
-}
-
 // The anomaly counters of one tag, by name (the DtdoaCounters fields that mean "something was
 // wrong or missing").
 std::vector<std::pair<const char*, std::uint64_t>> anomaly_counts(const uwb::sync::DtdoaCounters& c) {
@@ -196,7 +177,7 @@ int run_demo(const DemoArgs& a) {
   std::string master = proto->master;
   for (const auto& d : s.devices)
     if (master.empty() && d.role == uwb::sim::Role::kMaster) master = d.id;
-  const uwb::Site site = site_of(s, master);
+  const uwb::Site site = uwb::sim::site_of(s, uwb::sim::MountedAnchors::kReject);
   std::vector<std::string> tag_ids;
   for (const auto& d : s.devices)
     if (d.role == uwb::sim::Role::kTag) tag_ids.push_back(d.id);
@@ -254,7 +235,7 @@ int run_demo(const DemoArgs& a) {
   const double t_pipeline = std::chrono::duration<double>(Clock::now() - t_start).count();
 
   // ---- score
-  const double cycle_s = cycle_of(*proto, site.anchors.size() - 1);
+  const double cycle_s = uwb::sim::dtdoa_cycle_s(s);
   const auto cycles = static_cast<std::int64_t>(std::floor(s.duration_s / cycle_s));
   const auto per_tag = engine.per_tag();
   uwb::solve::TrackErrorOptions eo;

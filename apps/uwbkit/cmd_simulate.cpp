@@ -27,14 +27,13 @@ struct SimulateArgs {
   bool quiet = false;
 };
 
-void write_site(const uwb::sim::Scenario& s, const std::filesystem::path& path) {
+// site.json from uwb::sim::site_of (the fixed anchors at t = 0, the master and mounted ones
+// marked), written with nlohmann's layout.
+void write_site(const uwb::Site& site, const std::filesystem::path& path) {
   nlohmann::json anchors = nlohmann::json::array();
-  for (const auto& d : s.devices) {
-    if (d.role == uwb::sim::Role::kTag) continue;
-    const uwb::Vec3 p = d.trajectory->position(0);
-    nlohmann::json a = {{"id", d.id}, {"x", p.x()}, {"y", p.y()}, {"z", p.z()}};
-    if (d.role == uwb::sim::Role::kMaster) a["role"] = "master";
-    if (!d.body.empty()) a["role"] = "mounted";
+  for (const auto& an : site.anchors) {
+    nlohmann::json a = {{"id", an.id}, {"x", an.p_world.x()}, {"y", an.p_world.y()}, {"z", an.p_world.z()}};
+    if (an.role) a["role"] = *an.role;
     anchors.push_back(a);
   }
   std::ofstream f(path);
@@ -57,7 +56,7 @@ int run_simulate(const SimulateArgs& a) {
   writer.close();
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   progress.finish();
-  write_site(s, dir / "site.json");
+  write_site(uwb::sim::site_of(s), dir / "site.json");
 
   const std::uint64_t seed = a.seed.value_or(s.seed);
   nlohmann::json summary = {

@@ -143,4 +143,36 @@ void validate(const Scenario& s) {
     need_device("outputs.cir_receivers[" + std::to_string(i) + "]", s.outputs.cir_receivers[i]);
 }
 
+double dtdoa_cycle_s(const DtdoaProtocol& p, std::size_t n_anchors) {
+  return p.cycle_s > 0 ? p.cycle_s : static_cast<double>(n_anchors + 1) * p.slot_s;
+}
+
+double dtdoa_cycle_s(const Scenario& s) {
+  const auto* p = std::get_if<DtdoaProtocol>(&s.protocol);
+  if (!p) throw std::invalid_argument("protocol: not dtdoa");
+  std::size_t n = p->order.size();
+  if (p->order.empty())
+    for (const Device& d : s.devices) n += d.role == Role::kAnchor;
+  return dtdoa_cycle_s(*p, n);
+}
+
+Site site_of(const Scenario& s, MountedAnchors mounted) {
+  const auto* dtdoa = std::get_if<DtdoaProtocol>(&s.protocol);
+  const bool named = dtdoa && !dtdoa->master.empty();
+  Site site;
+  for (const Device& d : s.devices) {
+    if (d.role == Role::kTag) continue;
+    if (!d.body.empty() && mounted == MountedAnchors::kReject)
+      throw std::invalid_argument("anchor " + d.id + " is mounted on body " + d.body +
+                                  "; the site needs fixed anchors");
+    Anchor a;
+    a.id = d.id;
+    a.p_world = d.trajectory->position(0);
+    if (named ? d.id == dtdoa->master : d.role == Role::kMaster) a.role = "master";
+    if (!d.body.empty()) a.role = "mounted";
+    site.anchors.push_back(std::move(a));
+  }
+  return site;
+}
+
 }  // namespace uwb::sim

@@ -359,7 +359,7 @@ class Engine {
     if (p.slot_s < p.pair_gap_s + air)
       throw std::invalid_argument("protocol.slot_s: shorter than pair_gap_s plus one frame");
     const double needed = static_cast<double>(slot_of_.size() + 1) * p.slot_s;
-    cycle_s_ = p.cycle_s > 0 ? p.cycle_s : needed;
+    cycle_s_ = dtdoa_cycle_s(p, slot_of_.size());
     if (cycle_s_ < needed - 1e-12)
       throw std::invalid_argument("protocol.cycle_s: shorter than (anchors + 1) * slot_s = " +
                                   std::to_string(needed) + " s");

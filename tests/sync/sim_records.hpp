@@ -1,5 +1,5 @@
-// Shared by the sync tests: a simulated DTDoA scenario's site (its anchors, the master marked)
-// and all the records it emits.
+// Shared by the sync tests: a simulated DTDoA scenario's site (its anchors, the master marked:
+// uwb::sim::site_of) and all the records it emits.
 #pragma once
 
 #include <vector>
@@ -9,18 +9,8 @@
 
 namespace uwb::sync::test_sim {
 
-inline Site site_of(const sim::Scenario& s) {
-  Site site;
-  for (const sim::Device& d : s.devices) {
-    if (d.role == sim::Role::kTag) continue;
-    Anchor a;
-    a.id = d.id;
-    a.p_world = d.trajectory->position(0);
-    if (d.role == sim::Role::kMaster) a.role = "master";
-    site.anchors.push_back(a);
-  }
-  return site;
-}
+// The library's (a using-declaration, so that ADL on a sim::Scenario finds the same function).
+using sim::site_of;
 
 inline std::vector<Record> simulate(const sim::Scenario& s) {
   std::vector<Record> recs;

@@ -10,6 +10,7 @@
 #include <variant>
 #include <vector>
 
+#include "uwb/core/records.hpp"
 #include "uwb/core/types.hpp"
 #include "uwb/sim/airtime.hpp"
 #include "uwb/sim/channel.hpp"
@@ -125,5 +126,29 @@ struct Scenario {
 /// referenced devices exist, protocol fits its slots). Throws std::invalid_argument whose
 /// message starts with the offending path, e.g. "devices[3].position: outside site.bounds".
 void validate(const Scenario& s);
+
+/// DTDoA cycle length [s]: `p.cycle_s`, or (n_anchors + 1) * slot_s when it is 0 (thesis 2.5.1:
+/// the master's slot, then one slot per anchor).
+double dtdoa_cycle_s(const DtdoaProtocol& p, std::size_t n_anchors);
+
+/// The cycle length of a DTDoA scenario, with the simulator's anchor count: the protocol's
+/// `order`, or every device with role anchor when the order is empty. Throws
+/// std::invalid_argument ("protocol: not dtdoa") for another protocol.
+double dtdoa_cycle_s(const Scenario& s);
+
+/// What site_of does with an anchor mounted on a body.
+enum class MountedAnchors {
+  kMarked,   ///< kept at its t = 0 position, with role "mounted"
+  kReject,   ///< std::invalid_argument naming the anchor and its body
+};
+
+/// The site the scenario's infrastructure forms, as `uwbkit simulate` writes it to site.json and
+/// the DTDoA pipeline positions against: every device that is not a tag, in scenario order, at
+/// its position at t = 0. The master gets role "master": for a DTDoA protocol the protocol's
+/// `master`, else the device with role master (the simulator's rule); for another protocol every
+/// device with role master. A mounted anchor's role is "mounted" (over "master"), or see
+/// MountedAnchors. Bias, sigma and antenna delay are left unset: they are the simulated
+/// channel's, not what a positioning user knows.
+Site site_of(const Scenario& s, MountedAnchors mounted = MountedAnchors::kMarked);
 
 }  // namespace uwb::sim
