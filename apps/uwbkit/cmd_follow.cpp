@@ -23,6 +23,7 @@
 #include "uwb/io/scenario.hpp"
 #include "uwb/io/scenario_override.hpp"
 #include "uwb/sim/follow_loop.hpp"
+#include "uwb/sim/follow_tracking.hpp"
 
 namespace uwbkit {
 namespace {
@@ -129,11 +130,8 @@ void plot(const fs::path& png, const uwb::sim::FollowLoopResult& r, double from_
     gp << row.leader_p.x() << ' ' << row.leader_p.y() << ' ' << row.uav_p.x() << ' '
        << row.uav_p.y() << '\n';
   gp << "EOD\n$err << EOD\n";
-  for (const auto& row : r.steps) {
-    if (row.step.t < from_s || !row.step.tracking) continue;
-    const uwb::Vec2 e = row.true_uav_p_leader - row.step.uav_p_leader;
+  for (const uwb::Vec2& e : uwb::sim::tracking_errors(r, from_s))
     gp << e.x() << ' ' << e.y() << '\n';
-  }
   gp << "EOD\n"
      << "set title 'paths (site frame)'\nset size ratio -1\nset xlabel 'x [m]'\nset ylabel 'y [m]'\n"
      << "set grid\nset key outside bottom center horizontal\n"

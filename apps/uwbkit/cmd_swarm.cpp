@@ -6,8 +6,9 @@
 // parts are modelled). Writes swarm_tracks.csv (every epoch of every run), swarm_hist.csv (the
 // X and Y error histograms of Fig. 3.24), summary.txt and swarm.png to --out.
 //
-// Runs are split over --threads threads; run r draws from (seed, r) only, so the output is
-// identical for any thread count.
+// Runs are split over --threads threads here (run_figure8 per run); run r draws from (seed, r)
+// only, so the output is identical for any thread count. The pooled numbers and histograms are
+// uwb::swarm::summarize_figure8; this file parses, prints and plots.
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -115,25 +116,10 @@ int run_swarm(const SwarmCmdArgs& a) {
   for (auto& t : pool) t.join();
   if (!a.quiet) progress.finish();
 
-  // Pool every fix (after l = 0) of every run, in run order.
-  std::vector<uwb::Vec2> err;
-  std::int64_t fixes = 0, failed = 0, swaps = 0;
-  for (const auto& run : runs) {
-    for (const sw::Figure8Epoch& e : run) {
-      if (e.epoch == 0) continue;
-      ++fixes;
-      if (uwb::usable(e.status)) err.push_back(e.error());
-      else ++failed;
-    }
-    swaps += run.back().swaps;
-  }
-  const sw::AxisStats st = sw::axis_stats(err);
-  std::vector<double> norms;
-  for (const auto& e : err) norms.push_back(e.norm());
-  std::sort(norms.begin(), norms.end());
-  const auto q = [&](double p) {
-    return norms.empty() ? 0.0 : norms[static_cast<std::size_t>(p * (norms.size() - 1) + 0.5)];
-  };
+  // Every fix (after l = 0) of every run, pooled in run order.
+  constexpr int kBins = 60;
+  const sw::Figure8Summary pooled = sw::summarize_figure8(runs, kBins);
+  const sw::AxisStats& st = pooled.error_m;
   char summary[1024];
   std::snprintf(summary, sizeof summary,
                 "fixes %lld (usable %lld, failed %lld), role swaps per run %.2f\n"
@@ -141,10 +127,9 @@ int run_swarm(const SwarmCmdArgs& a) {
                 "|error| [m]: median %.3f, p95 %.3f\n"
                 "thesis Fig. 3.24 (histograms only, no numbers): X and Y errors differ in "
                 "spread (PDoP), precision 'sufficiently accurate for outdoor navigation'\n",
-                static_cast<long long>(fixes), static_cast<long long>(err.size()),
-                static_cast<long long>(failed),
-                static_cast<double>(swaps) / o.runs, st.mean_m.x(), st.mean_m.y(), st.sd_m.x(),
-                st.sd_m.y(), q(0.5), q(0.95));
+                static_cast<long long>(pooled.fixes), static_cast<long long>(st.n),
+                static_cast<long long>(pooled.failed), pooled.swaps_per_run, st.mean_m.x(),
+                st.mean_m.y(), st.sd_m.x(), st.sd_m.y(), pooled.median_m, pooled.p95_m);
   std::printf("%s", summary);
 
   const std::filesystem::path dir(a.out);
@@ -183,34 +168,16 @@ int run_swarm(const SwarmCmdArgs& a) {
     if (!f) throw std::runtime_error(tracks.string() + ": write failed");
   }
   // Histograms of e_x and e_y: 60 bins over [-hi, hi), hi = the 99.5 % |component| rounded up.
-  std::vector<double> comp;
-  for (const auto& e : err) {
-    comp.push_back(std::abs(e.x()));
-    comp.push_back(std::abs(e.y()));
-  }
-  std::sort(comp.begin(), comp.end());
-  double hi = comp.empty() ? 1.0 : comp[static_cast<std::size_t>(0.995 * (comp.size() - 1))];
-  hi = std::max(0.1, std::ceil(hi * 10) / 10);
-  constexpr int kBins = 60;
   const auto hist = dir / "swarm_hist.csv";
   {
     std::ofstream f = open(hist);
     f << "axis,bin_lo_m,bin_hi_m,count,density_per_m\n";
-    const double w = 2 * hi / kBins;
+    const std::size_t n = pooled.errors_m.size();
     for (int ax = 0; ax < 2; ++ax) {
-      std::vector<std::int64_t> c(kBins, 0);
-      for (const auto& e : err) {
-        const double v = ax == 0 ? e.x() : e.y();
-        if (v < -hi || v >= hi) continue;
-        ++c[static_cast<std::size_t>(std::min(kBins - 1, static_cast<int>((v + hi) / w)))];
-      }
-      for (int i = 0; i < kBins; ++i)
-        f << (ax == 0 ? "x" : "y") << ',' << g17(-hi + i * w) << ',' << g17(-hi + (i + 1) * w)
-          << ',' << c[static_cast<std::size_t>(i)] << ','
-          << g17(err.empty() ? 0.0
-                             : static_cast<double>(c[static_cast<std::size_t>(i)]) /
-                                   (static_cast<double>(err.size()) * w))
-          << '\n';
+      const uwb::Histogram& h = ax == 0 ? pooled.ex_hist : pooled.ey_hist;
+      for (std::size_t i = 0; i < h.count.size(); ++i)
+        f << (ax == 0 ? "x" : "y") << ',' << g17(h.edge(i)) << ',' << g17(h.edge(i + 1)) << ','
+          << h.count[i] << ',' << g17(h.density(i, n)) << '\n';
     }
     f.close();
     if (!f) throw std::runtime_error(hist.string() + ": write failed");

@@ -1,14 +1,16 @@
 // `uwbkit study follow-baseline | follow-bias | follow-repeats`: thesis 3.1.2's Monte-Carlo
 // studies of the UAV leader-follower's on-board fix (Figs 3.6-3.8 and the Kalman filter's R),
-// run through uwb::follow::run_fix_error_trials (include/uwb/follow/fix_error.hpp): the leader
+// whose tables are uwb::follow::baseline_study, bias_study and repeats_study
+// (include/uwb/follow/fix_error_study.hpp) over run_fix_error_trials (fix_error.hpp): the leader
 // 2-4 m from the UAV on any bearing, on the ground at z = h = 1.5 m, three anchors on the
 // triangle of baseline b, Table 3.1 radios. Each prints its table beside what the thesis gives
 // (mostly figures without numbers) and writes the figure's data (CSV) and a plot (PNG, gnuplot)
 // to --out; docs/studies.md says where and why ours differ.
 //
-// Trials are split in chunks over --threads threads; every trial draws its randomness from
-// (seed, trial index) only and the statistics are summed in trial order, so the output is
-// bit-identical for any thread count.
+// This file parses, prints and plots. The trials are split in chunks over --threads threads here
+// (the runner handed to the library); every trial draws its randomness from (seed, trial index)
+// only and the statistics are summed in trial order, so the output is bit-identical for any
+// thread count.
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -26,7 +28,7 @@
 #include "command.hpp"
 #include "common.hpp"
 #include "study.hpp"
-#include "uwb/follow/fix_error.hpp"
+#include "uwb/follow/fix_error_study.hpp"
 
 namespace uwbkit {
 namespace {
@@ -34,6 +36,7 @@ namespace {
 namespace follow = uwb::follow;
 using follow::FixErrorScenario;
 using follow::FixErrorStats;
+using follow::FixErrorSummary;
 using follow::FixErrorTrial;
 using follow::LeaderMethod;
 
@@ -51,6 +54,9 @@ struct FollowArgs {
 
 const char* method_name(LeaderMethod m) { return m == LeaderMethod::kLinear ? "LLS" : "NLLS"; }
 
+// m = 0: LLS, 1: NLLS (the order of every table and CSV).
+const FixErrorSummary& of(const follow::MethodPair& p, int m) { return m == 0 ? p.lls : p.nlls; }
+
 // The study's base scenario from the common options.
 FixErrorScenario base_scenario(const FollowArgs& a) {
   FixErrorScenario s;
@@ -58,11 +64,6 @@ FixErrorScenario base_scenario(const FollowArgs& a) {
   s.height_m = a.height_m;
   s.min_distance_m = a.min_distance_m;
   s.max_distance_m = a.max_distance_m;
-  return s;
-}
-
-FixErrorScenario with_method(FixErrorScenario s, LeaderMethod m) {
-  s.fix.method = m;
   return s;
 }
 
@@ -88,6 +89,10 @@ class Runner {
     return out;
   }
 
+  follow::FixErrorRunner runner() {
+    return [this](const FixErrorScenario& s, std::int64_t n) { return run(s, n); };
+  }
+
   void finish() {
     if (!a_.quiet) progress_.finish();
   }
@@ -97,61 +102,6 @@ class Runner {
   Progress progress_;
   std::size_t fixes_done_ = 0;
 };
-
-// Order statistics of ||e|| over the usable trials.
-struct Summary {
-  FixErrorStats st;
-  double p50_m = 0, p95_m = 0, p995_m = 0;
-  std::vector<double> norms, ex, ey;
-};
-
-double quantile(const std::vector<double>& sorted, double q) {
-  if (sorted.empty()) return 0;
-  const auto k = static_cast<std::size_t>(q * static_cast<double>(sorted.size() - 1) + 0.5);
-  return sorted[std::min(sorted.size() - 1, k)];
-}
-
-Summary summarize(const std::vector<FixErrorTrial>& t) {
-  Summary s;
-  s.st = follow::summarize_fix_error(t);
-  for (const FixErrorTrial& x : t) {
-    if (!x.usable()) continue;
-    const uwb::Vec2 e = x.error_r();
-    s.norms.push_back(e.norm());
-    s.ex.push_back(e.x());
-    s.ey.push_back(e.y());
-  }
-  std::vector<double> n = s.norms;
-  std::sort(n.begin(), n.end());
-  s.p50_m = quantile(n, 0.5);
-  s.p95_m = quantile(n, 0.95);
-  s.p995_m = quantile(n, 0.995);
-  return s;
-}
-
-// Fixed-width histogram of `v` on [lo, hi); values outside are counted in under/over.
-struct Histogram {
-  double lo = 0, hi = 1;
-  std::vector<std::int64_t> count;
-  std::int64_t under = 0, over = 0;
-};
-
-Histogram histogram(const std::vector<double>& v, double lo, double hi, int bins) {
-  Histogram h{lo, hi, std::vector<std::int64_t>(static_cast<std::size_t>(bins), 0), 0, 0};
-  for (double x : v) {
-    if (x < lo) {
-      ++h.under;
-    } else if (x >= hi) {
-      ++h.over;
-    } else {
-      const auto k = static_cast<std::size_t>((x - lo) / (hi - lo) * bins);
-      ++h.count[std::min(k, h.count.size() - 1)];
-    }
-  }
-  return h;
-}
-
-double round_up(double x, double step) { return std::max(step, std::ceil(x / step) * step); }
 
 std::string g17(double x) {
   char buf[40];
@@ -188,7 +138,7 @@ std::string stats_csv_header() {
          "r_xx_m2,r_xy_m2,r_yy_m2";
 }
 
-std::string stats_csv(const Summary& s) {
+std::string stats_csv(const FixErrorSummary& s) {
   std::string r = std::to_string(s.st.trials);
   const auto add = [&r](const std::string& x) {
     r.push_back(',');
@@ -239,66 +189,44 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 }
 
 // ---- follow-baseline (Fig. 3.6) --------------------------------------------------------------
-// 13 baselines b = 0.1, 0.1333, ..., 0.5 m: 13 x 4000 = the thesis's 52,000 trials, 4000 per b as
-// in its bias study (the thesis gives neither the grid nor the split).
-constexpr int kBaselines = 13;
-double baseline_k(int k) { return 0.1 + 0.4 * k / (kBaselines - 1); }
+// 13 baselines b = 0.1, 0.1333, ..., 0.5 m (follow::fig36_baseline_m).
 
 int run_baseline(const FollowArgs& a) {
-  check_common(a, kBaselines, " (one per baseline)");
+  check_common(a, follow::kFig36Baselines, " (one per baseline)");
   const auto t0 = std::chrono::steady_clock::now();
   std::string what = std::to_string(a.trials);
   what.append(" trials over 13 baselines b = 0.1..0.5 m, m_i = 5, each trial solved by LLS and "
               "NLLS");
   print_scenario(a, "follow-baseline", what);
   Runner runner(a, "follow-baseline", static_cast<std::size_t>(2 * a.trials));
-  struct Row {
-    double b;
-    Summary s[2];
-  };
-  std::vector<Row> rows;
-  for (int k = 0; k < kBaselines; ++k) {
-    const std::int64_t n = a.trials / kBaselines + (k < a.trials % kBaselines ? 1 : 0);
-    FixErrorScenario s = base_scenario(a);
-    s.baseline_m = baseline_k(k);
-    Row r{s.baseline_m, {}};
-    for (int m = 0; m < 2; ++m) {
-      const auto method = m == 0 ? LeaderMethod::kLinear : LeaderMethod::kGaussNewton;
-      r.s[m] = summarize(runner.run(with_method(s, method), n));
-    }
-    rows.push_back(std::move(r));
-  }
+  const follow::BaselineTable table =
+      follow::baseline_study(base_scenario(a), a.trials, runner.runner());
+  const std::vector<follow::BaselineRow>& rows = table.rows;
   runner.finish();
 
   std::printf("\nFig. 3.6 layout: position error ||p_r - p_hat_r|| [m] vs baseline b\n");
   std::printf("%7s %7s | %8s %8s | %8s %8s | %9s\n", "b [m]", "trials", "LLS mean", "LLS p95",
               "NLLS mean", "NLLS p95", "NLLS/LLS");
-  bool nlls_better = true, decreasing = true;
-  for (std::size_t i = 0; i < rows.size(); ++i) {
-    const Row& r = rows[i];
-    std::printf("%7.4f %7lld | %8.4f %8.4f | %9.4f %8.4f | %9.3f\n", r.b,
-                static_cast<long long>(r.s[0].st.trials), r.s[0].st.mean_error_m, r.s[0].p95_m,
-                r.s[1].st.mean_error_m, r.s[1].p95_m,
-                r.s[1].st.mean_error_m / r.s[0].st.mean_error_m);
-    nlls_better = nlls_better && r.s[1].st.mean_error_m < r.s[0].st.mean_error_m;
-    if (i > 0)
-      for (int m = 0; m < 2; ++m)
-        decreasing = decreasing && r.s[m].st.mean_error_m < rows[i - 1].s[m].st.mean_error_m;
-  }
+  for (const follow::BaselineRow& r : rows)
+    std::printf("%7.4f %7lld | %8.4f %8.4f | %9.4f %8.4f | %9.3f\n", r.baseline_m,
+                static_cast<long long>(r.s.lls.st.trials), r.s.lls.st.mean_error_m, r.s.lls.p95_m,
+                r.s.nlls.st.mean_error_m, r.s.nlls.p95_m,
+                r.s.nlls.st.mean_error_m / r.s.lls.st.mean_error_m);
   std::printf("\nthesis Fig. 3.6 (figure only, no numbers in the text): the error falls as b "
               "grows, NLLS below LLS, b = 0.2 m 'sufficient to have good precision'\n");
   std::printf("check: mean error decreases with b for both methods: %s; NLLS < LLS at every b: "
               "%s\n",
-              decreasing ? "PASS" : "FAIL", nlls_better ? "PASS" : "FAIL");
+              table.mean_decreases ? "PASS" : "FAIL", table.nlls_below_lls ? "PASS" : "FAIL");
 
   const std::filesystem::path dir(a.out);
   std::filesystem::create_directories(dir);
   const auto csv = dir / "follow_baseline.csv";
   std::ofstream f = open_output(csv);
   f << "b_m,method," << stats_csv_header() << "\n";
-  for (const Row& r : rows)
+  for (const follow::BaselineRow& r : rows)
     for (int m = 0; m < 2; ++m)
-      f << g17(r.b) << ',' << (m == 0 ? "LLS" : "NLLS") << ',' << stats_csv(r.s[m]) << '\n';
+      f << g17(r.baseline_m) << ',' << (m == 0 ? "LLS" : "NLLS") << ',' << stats_csv(of(r.s, m))
+        << '\n';
   close_output(f, csv);
   std::string body = "f = '";
   body.append(csv.string())
@@ -320,7 +248,6 @@ int run_baseline(const FollowArgs& a) {
 }
 
 // ---- follow-bias (Fig. 3.7) ------------------------------------------------------------------
-const double kBiases_m[] = {0.0, 0.05, 0.10, 0.15, 0.20};
 
 int run_bias(const FollowArgs& a) {
   check_common(a, 1, " (per bias value)");
@@ -331,64 +258,49 @@ int run_bias(const FollowArgs& a) {
       .append(g6(a.baseline_m))
       .append(" m, m_i = 5, LLS and NLLS on the same draws");
   print_scenario(a, "follow-bias", what);
-  constexpr std::size_t kN = std::size(kBiases_m);
+  constexpr std::size_t kN = follow::kFig37Biases_m.size();
+  constexpr int kBins = 50;
   Runner runner(a, "follow-bias", static_cast<std::size_t>(2 * kN * a.trials));
-  Summary s[kN][2];
-  for (std::size_t k = 0; k < kN; ++k) {
-    FixErrorScenario sc = base_scenario(a);
-    // The radios carry Table 3.1's bias plus beta; the estimator compensates Table 3.1 only.
-    for (auto& r : sc.radios) r.bias.b0_m += kBiases_m[k];
-    for (int m = 0; m < 2; ++m) {
-      const auto method = m == 0 ? LeaderMethod::kLinear : LeaderMethod::kGaussNewton;
-      s[k][m] = summarize(runner.run(with_method(sc, method), a.trials));
-    }
-  }
+  const follow::BiasTable table =
+      follow::bias_study(base_scenario(a), a.trials, runner.runner(), kBins);
   runner.finish();
 
   std::printf("\nFig. 3.7 layout: position error ||p_r - p_hat_r|| [m] with an uncompensated "
               "bias beta_i\n");
   std::printf("%8s | %8s %8s %8s | %9s %8s %8s\n", "beta [m]", "LLS mean", "LLS p50", "LLS p95",
               "NLLS mean", "NLLS p50", "NLLS p95");
-  for (std::size_t k = 0; k < kN; ++k)
-    std::printf("%8.2f | %8.4f %8.4f %8.4f | %9.4f %8.4f %8.4f\n", kBiases_m[k],
-                s[k][0].st.mean_error_m, s[k][0].p50_m, s[k][0].p95_m, s[k][1].st.mean_error_m,
-                s[k][1].p50_m, s[k][1].p95_m);
+  for (const follow::BiasRow& r : table.rows)
+    std::printf("%8.2f | %8.4f %8.4f %8.4f | %9.4f %8.4f %8.4f\n", r.bias_m,
+                r.s.lls.st.mean_error_m, r.s.lls.p50_m, r.s.lls.p95_m, r.s.nlls.st.mean_error_m,
+                r.s.nlls.p50_m, r.s.nlls.p95_m);
   std::printf("\nthesis Fig. 3.7 (histograms at beta = 0.2 m only, no numbers in the text): the "
               "error 'well contained by the NLLS, while the LLS returns quite bad results'; "
               "calibration 'a clear performance booster'\n");
 
   // Histograms of ||e||: 50 bins over [0, hi), hi the largest 99.5 % quantile rounded up.
-  double hi = 0;
-  for (const auto& row : s)
-    for (const auto& x : row) hi = std::max(hi, x.p995_m);
-  hi = round_up(hi, 0.1);
-  constexpr int kBins = 50;
+  const double hi = table.hist_hi_m;
   const std::filesystem::path dir(a.out);
   std::filesystem::create_directories(dir);
   const auto csv = dir / "follow_bias.csv";
   std::ofstream f = open_output(csv);
   f << "bias_m,method," << stats_csv_header() << "\n";
-  for (std::size_t k = 0; k < kN; ++k)
+  for (const follow::BiasRow& r : table.rows)
     for (int m = 0; m < 2; ++m)
-      f << g17(kBiases_m[k]) << ',' << (m == 0 ? "LLS" : "NLLS") << ',' << stats_csv(s[k][m])
+      f << g17(r.bias_m) << ',' << (m == 0 ? "LLS" : "NLLS") << ',' << stats_csv(of(r.s, m))
         << '\n';
   close_output(f, csv);
   const auto hcsv = dir / "follow_bias_hist.csv";
   std::ofstream hf = open_output(hcsv);
   hf << "bias_m,method,bin_lo_m,bin_hi_m,count,density_per_m\n";
-  for (std::size_t k = 0; k < kN; ++k)
+  for (const follow::BiasRow& r : table.rows)
     for (int m = 0; m < 2; ++m) {
-      const Histogram h = histogram(s[k][m].norms, 0, hi, kBins);
-      const double w = hi / kBins;
-      const double n = static_cast<double>(s[k][m].norms.size());
-      for (int i = 0; i < kBins; ++i) {
-        const std::int64_t c = h.count[static_cast<std::size_t>(i)];
-        hf << g17(kBiases_m[k]) << ',' << (m == 0 ? "LLS" : "NLLS") << ',' << g17(i * w) << ','
-           << g17((i + 1) * w) << ',' << c << ',' << g17(static_cast<double>(c) / (n * w))
-           << '\n';
-      }
-      hf << g17(kBiases_m[k]) << ',' << (m == 0 ? "LLS" : "NLLS") << ',' << g17(hi)
-         << ",inf," << h.over << ",0\n";
+      const uwb::Histogram& h = m == 0 ? r.lls_hist : r.nlls_hist;
+      const std::size_t n = of(r.s, m).norm_m.size();
+      for (std::size_t i = 0; i < h.count.size(); ++i)
+        hf << g17(r.bias_m) << ',' << (m == 0 ? "LLS" : "NLLS") << ',' << g17(h.edge(i)) << ','
+           << g17(h.edge(i + 1)) << ',' << h.count[i] << ',' << g17(h.density(i, n)) << '\n';
+      hf << g17(r.bias_m) << ',' << (m == 0 ? "LLS" : "NLLS") << ',' << g17(hi) << ",inf,"
+         << h.over << ",0\n";
     }
   close_output(hf, hcsv);
   std::string body = "f = '";
@@ -427,63 +339,7 @@ int run_bias(const FollowArgs& a) {
 }
 
 // ---- follow-repeats (Fig. 3.8 and R) ----------------------------------------------------------
-const double kThesisR[3] = {0.627, 0.001, 0.630};  // R_xx, R_xy, R_yy [m^2]
-
-// One row of the R investigation: a change of the base scenario (N_rep = 1 unless said).
-struct Variant {
-  const char* name;
-  void (*apply)(FixErrorScenario&);
-};
-
-void set_distance(FixErrorScenario& s, double min_m, double max_m) {
-  s.min_distance_m = min_m;
-  s.max_distance_m = max_m;
-}
-
-void table_bias_left_in(FixErrorScenario& s) {
-  for (auto& c : s.compensation) c.bias = uwb::model::RangeBias{};
-}
-
-const Variant kVariants[] = {
-    {"base: NLLS, N_rep 1", [](FixErrorScenario&) {}},
-    {"LLS", [](FixErrorScenario& s) { s.fix.method = LeaderMethod::kLinear; }},
-    {"m_i = 1", [](FixErrorScenario& s) { s.repeats = 1; }},
-    {"b = 0.1 m", [](FixErrorScenario& s) { s.baseline_m = 0.1; }},
-    {"leader 4-6 m", [](FixErrorScenario& s) { set_distance(s, 4, 6); }},
-    {"leader 9-11 m", [](FixErrorScenario& s) { set_distance(s, 9, 11); }},
-    {"leader 14-16 m", [](FixErrorScenario& s) { set_distance(s, 14, 16); }},
-    {"m_i = 1, b = 0.1 m",
-     [](FixErrorScenario& s) {
-       s.repeats = 1;
-       s.baseline_m = 0.1;
-     }},
-    {"m_i = 1, leader 5-7 m",
-     [](FixErrorScenario& s) {
-       s.repeats = 1;
-       set_distance(s, 5, 7);
-     }},
-    {"leader ahead (+-30 deg)",
-     [](FixErrorScenario& s) {
-       s.min_bearing_rad = -std::numbers::pi / 6;
-       s.max_bearing_rad = std::numbers::pi / 6;
-     }},
-    {"tag 1 m above ground", [](FixErrorScenario& s) { s.tag_elevation_m = 1.0; }},
-    {"20 cm bias left in (equal)",
-     [](FixErrorScenario& s) {
-       for (auto& r : s.radios) r.bias.b0_m += 0.2;
-     }},
-    {"Table 3.1 bias left in", table_bias_left_in},
-    {"Table 3.1 bias left in, LLS",
-     [](FixErrorScenario& s) {
-       table_bias_left_in(s);
-       s.fix.method = LeaderMethod::kLinear;
-     }},
-    {"Table 3.1 bias left in, N_rep 25",
-     [](FixErrorScenario& s) {
-       table_bias_left_in(s);
-       s.n_rep = 25;
-     }},
-};
+// The variants of the R investigation are follow::fig38_variants.
 
 int run_repeats(const FollowArgs& a) {
   check_common(a, 2, " (per case)");
@@ -494,29 +350,15 @@ int run_repeats(const FollowArgs& a) {
       .append(g6(a.baseline_m))
       .append(" m, LLS and NLLS on the same draws");
   print_scenario(a, "follow-repeats", what);
-  constexpr int kNrep[2] = {1, 25};
+  constexpr auto kNrep = follow::kFig38Nrep;
+  constexpr auto kThesisR = follow::kThesisR_m2;
+  constexpr int kBins = 60;
   std::size_t fixes = 2 * static_cast<std::size_t>(a.trials) * (1 + 25);
-  for (const Variant& v : kVariants) {
-    FixErrorScenario s = base_scenario(a);
-    v.apply(s);
-    fixes += static_cast<std::size_t>(a.trials * s.n_rep);
-  }
+  for (const follow::RepeatsVariant& v : follow::fig38_variants(base_scenario(a)))
+    fixes += static_cast<std::size_t>(a.trials * v.scenario.n_rep);
   Runner runner(a, "follow-repeats", fixes);
-  Summary s[2][2];  // [N_rep index][LLS, NLLS]
-  for (int r = 0; r < 2; ++r) {
-    FixErrorScenario sc = base_scenario(a);
-    sc.n_rep = kNrep[r];
-    for (int m = 0; m < 2; ++m) {
-      const auto method = m == 0 ? LeaderMethod::kLinear : LeaderMethod::kGaussNewton;
-      s[r][m] = summarize(runner.run(with_method(sc, method), a.trials));
-    }
-  }
-  std::vector<Summary> vs;
-  for (const Variant& v : kVariants) {
-    FixErrorScenario sc = base_scenario(a);
-    v.apply(sc);
-    vs.push_back(summarize(runner.run(sc, a.trials)));
-  }
+  const follow::RepeatsTable table =
+      follow::repeats_study(base_scenario(a), a.trials, runner.runner(), kBins);
   runner.finish();
 
   std::printf("\nFig. 3.8 layout: errors e_x = x - x_hat, e_y = y - y_hat [m] and R = cov(e) "
@@ -525,17 +367,17 @@ int run_repeats(const FollowArgs& a) {
               "E e_y", "sd e_y", "R_xx", "R_xy", "R_yy", "mean|e|");
   for (int r = 0; r < 2; ++r)
     for (int m = 0; m < 2; ++m) {
-      const FixErrorStats& st = s[r][m].st;
-      std::printf("%-6d %-5s | %+8.4f %8.4f %+8.4f %8.4f | %9.5f %+9.5f %9.5f | %8.4f\n", kNrep[r],
-                  m == 0 ? "LLS" : "NLLS", st.mean_e_m.x(), std::sqrt(st.cov_m2(0, 0)),
-                  st.mean_e_m.y(), std::sqrt(st.cov_m2(1, 1)), st.cov_m2(0, 0), st.cov_m2(0, 1),
-                  st.cov_m2(1, 1), st.mean_error_m);
+      const FixErrorStats& st = of(table.fig38[static_cast<std::size_t>(r)].s, m).st;
+      std::printf("%-6d %-5s | %+8.4f %8.4f %+8.4f %8.4f | %9.5f %+9.5f %9.5f | %8.4f\n",
+                  kNrep[static_cast<std::size_t>(r)], m == 0 ? "LLS" : "NLLS", st.mean_e_m.x(),
+                  std::sqrt(st.cov_m2(0, 0)), st.mean_e_m.y(), std::sqrt(st.cov_m2(1, 1)),
+                  st.cov_m2(0, 0), st.cov_m2(0, 1), st.cov_m2(1, 1), st.mean_error_m);
     }
   std::printf("%-6s %-5s | %8s %8s %8s %8s | %9.3f %+9.3f %9.3f | %8s\n", "thesis", "NLLS", "-",
               "-", "-", "-", kThesisR[0], kThesisR[1], kThesisR[2], "-");
   std::printf("\nthesis Fig. 3.8 (figure only): 'increasing N_rep significantly improves the "
               "accuracy'; R from the NLLS 'with the aforementioned parameters' (N_rep not said)\n");
-  const double ratio = s[0][1].st.cov_m2.trace() / s[1][1].st.cov_m2.trace();
+  const double ratio = table.trace_ratio;
   std::printf("check: NLLS trace R, N_rep 1 / N_rep 25 = %.1f (25 for unbiased independent "
               "fixes)\n",
               ratio);
@@ -544,35 +386,20 @@ int run_repeats(const FollowArgs& a) {
               "change named\n");
   std::printf("%-34s | %9s %9s %9s | %8s %8s %8s\n", "case", "R_xx", "R_xy", "R_yy", "mean|e|",
               "E e_x", "E e_y");
-  for (std::size_t i = 0; i < vs.size(); ++i) {
-    const FixErrorStats& st = vs[i].st;
-    std::printf("%-34s | %9.4f %+9.4f %9.4f | %8.4f %+8.4f %+8.4f\n", kVariants[i].name,
+  for (const follow::VariantRow& v : table.variants) {
+    const FixErrorStats& st = v.s.st;
+    std::printf("%-34s | %9.4f %+9.4f %9.4f | %8.4f %+8.4f %+8.4f\n", v.name.c_str(),
                 st.cov_m2(0, 0), st.cov_m2(0, 1), st.cov_m2(1, 1), st.mean_error_m,
                 st.mean_e_m.x(), st.mean_e_m.y());
   }
-  // R grows as d^2 (the bearing error times the distance): the distance at which the base
-  // scenario's per-axis R would reach the thesis's.
-  const double base_axis = vs[0].st.cov_m2.trace() / 2;
-  const double d_mid = (a.min_distance_m + a.max_distance_m) / 2;
   std::printf("%-34s | %9.3f %+9.3f %9.3f |\n", "thesis R", kThesisR[0], kThesisR[1],
               kThesisR[2]);
   std::printf("\nR ~ d^2: the base per-axis R %.4f m^2 at ~%.3g m reaches the thesis's %.3f m^2 "
               "at d ~ %.1f m\n",
-              base_axis, d_mid, (kThesisR[0] + kThesisR[2]) / 2,
-              d_mid * std::sqrt((kThesisR[0] + kThesisR[2]) / 2 / base_axis));
+              table.base_axis_m2, table.mid_distance_m, (kThesisR[0] + kThesisR[2]) / 2,
+              table.thesis_distance_m);
 
-  // Histograms of e_x and e_y: 60 bins over [-hi, hi).
-  double hi = 0;
-  for (const auto& row : s)
-    for (const auto& x : row) {
-      std::vector<double> v;
-      for (double e : x.ex) v.push_back(std::abs(e));
-      for (double e : x.ey) v.push_back(std::abs(e));
-      std::sort(v.begin(), v.end());
-      hi = std::max(hi, quantile(v, 0.995));
-    }
-  hi = round_up(hi, 0.1);
-  constexpr int kBins = 60;
+  // Histograms of e_x and e_y: 60 bins over [-hi, hi), hi the largest 99.5 % |e| rounded up.
   const std::filesystem::path dir(a.out);
   std::filesystem::create_directories(dir);
   const auto csv = dir / "follow_repeats.csv";
@@ -580,30 +407,25 @@ int run_repeats(const FollowArgs& a) {
   f << "case,n_rep,method," << stats_csv_header() << "\n";
   for (int r = 0; r < 2; ++r)
     for (int m = 0; m < 2; ++m)
-      f << "fig3.8," << kNrep[r] << ',' << (m == 0 ? "LLS" : "NLLS") << ',' << stats_csv(s[r][m])
-        << '\n';
-  for (std::size_t i = 0; i < vs.size(); ++i) {
-    FixErrorScenario sc = base_scenario(a);
-    kVariants[i].apply(sc);
-    f << '"' << kVariants[i].name << "\"," << sc.n_rep << ',' << method_name(sc.fix.method) << ','
-      << stats_csv(vs[i]) << '\n';
-  }
+      f << "fig3.8," << kNrep[static_cast<std::size_t>(r)] << ',' << (m == 0 ? "LLS" : "NLLS")
+        << ',' << stats_csv(of(table.fig38[static_cast<std::size_t>(r)].s, m)) << '\n';
+  for (const follow::VariantRow& v : table.variants)
+    f << '"' << v.name << "\"," << v.n_rep << ',' << method_name(v.method) << ','
+      << stats_csv(v.s) << '\n';
   close_output(f, csv);
   const auto hcsv = dir / "follow_repeats_hist.csv";
   std::ofstream hf = open_output(hcsv);
   hf << "n_rep,method,axis,bin_lo_m,bin_hi_m,count,density_per_m\n";
-  for (int r = 0; r < 2; ++r)
+  for (const follow::RepeatsRow& row : table.fig38)
     for (int m = 0; m < 2; ++m)
       for (int ax = 0; ax < 2; ++ax) {
-        const std::vector<double>& v = ax == 0 ? s[r][m].ex : s[r][m].ey;
-        const Histogram h = histogram(v, -hi, hi, kBins);
-        const double w = 2 * hi / kBins;
-        for (int i = 0; i < kBins; ++i) {
-          const std::int64_t c = h.count[static_cast<std::size_t>(i)];
-          hf << kNrep[r] << ',' << (m == 0 ? "LLS" : "NLLS") << ',' << (ax == 0 ? "x" : "y")
-             << ',' << g17(-hi + i * w) << ',' << g17(-hi + (i + 1) * w) << ',' << c << ','
-             << g17(static_cast<double>(c) / (static_cast<double>(v.size()) * w)) << '\n';
-        }
+        const auto mi = static_cast<std::size_t>(m);
+        const uwb::Histogram& h = ax == 0 ? row.ex_hist[mi] : row.ey_hist[mi];
+        const std::size_t n = of(row.s, m).ex_m.size();
+        for (std::size_t i = 0; i < h.count.size(); ++i)
+          hf << row.n_rep << ',' << (m == 0 ? "LLS" : "NLLS") << ',' << (ax == 0 ? "x" : "y")
+             << ',' << g17(h.edge(i)) << ',' << g17(h.edge(i + 1)) << ',' << h.count[i] << ','
+             << g17(h.density(i, n)) << '\n';
       }
   close_output(hf, hcsv);
   std::string body = "f = '";

@@ -6,9 +6,12 @@
 // and writes swarm_montecarlo.csv and swarm_montecarlo.png to --out; docs/swarm.md gives the
 // geometry we chose (the thesis does not give it) and where ours differ.
 //
-// Trials are split in chunks over --threads threads; trial k draws from (seed, k) only and the
-// statistics are accumulated in trial order, so the output is identical for any thread count.
+// The table is uwb::swarm::table35 (table35.hpp); this file parses, prints and plots, and hands
+// the library runners that split the trials in chunks over --threads threads. Trial k draws from
+// (seed, k) only and the statistics are accumulated in trial order, so the output is identical
+// for any thread count.
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -60,15 +63,16 @@ std::string g17(double x) {
 }
 
 // ---- the thesis's Table 3.5, transcribed (mm; strings as printed) -----------------------------
-const double kMuEta_mm[3] = {0, 500, 1000};
-const double kSigmaEta_mm[4] = {100, 300, 700, 1500};
+// The cases are sw::kTable35MuEta_mm, kTable35SigmaEta_mm and kTable35Rho_mm.
+constexpr auto kMuEta_mm = sw::kTable35MuEta_mm;
+constexpr auto kSigmaEta_mm = sw::kTable35SigmaEta_mm;
+constexpr auto kRho_mm = sw::kTable35Rho_mm;
 // (a): every row gives mu ~ mu_H and the same sigmas (with "~" on the mu = 500, 1000 rows).
 const char* const kThesisA_sd[4][2] = {{"130", "150"}, {"280", "420"}, {"670", "970"},
                                        {">1000", ">1000"}};
 // (b): columns mu_rho / sigma_rho = 0/100, 0/500, 500/100, 500/500 (the last two groups carry
 // no mu_rho label in the thesis; we read them as mu_rho = 500 mm). Rows p1..p6, p_T; each
 // mu_x, mu_y, sigma_x, sigma_y.
-const double kRho_mm[4][2] = {{0, 100}, {0, 500}, {500, 100}, {500, 500}};
 const char* const kThesisB[7][4][4] = {
     {{"<50", "<50", "270", "170"}, {"<50", "<50", ">1000", "800"},
      {"340", "430", "270", "170"}, {"330", "-420", ">1000", "800"}},
@@ -86,13 +90,12 @@ const char* const kThesisB[7][4][4] = {
      {"200", "-250", "640", "390"}, {"<50", "-450", ">1000", "950"}},
 };
 
-struct Row {
-  std::string part, entity;
-  double mu_mm, sigma_mm;
-  sw::AxisStats st;
-  std::int64_t trials;
-  std::string thesis[4];
-};
+// The thesis's strings for a row of the table: mu_x, mu_y, sd_x, sd_y.
+std::array<std::string, 4> thesis_of(const sw::Table35Row& r) {
+  const auto g = static_cast<std::size_t>(r.group), i = static_cast<std::size_t>(r.index);
+  if (r.part == "a") return {"~mu", "~mu", kThesisA_sd[i][0], kThesisA_sd[i][1]};
+  return {kThesisB[i][g][0], kThesisB[i][g][1], kThesisB[i][g][2], kThesisB[i][g][3]};
+}
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -111,8 +114,6 @@ int run_montecarlo(const SwarmArgs& a) {
   std::printf("swarm-montecarlo: seed %llu, %lld trials per case, %d thread%s\n",
               static_cast<unsigned long long>(a.seed), static_cast<long long>(a.trials),
               a.threads, a.threads == 1 ? "" : "s");
-  sw::InfraErrorScenario base;
-  base.fix.toa_sigma_m = toa;
   std::printf("geometry (ours, docs/swarm.md): q = 6, UAVs 0-2 at (0,-10) (-5,0) (0,10) m, 10 m "
               "high; UAVs 3-5 at (10,-5) (15,5) (10,15) m, 12 m high; ground entity on z = 0, "
               "reference (master) UAV 0; toa sigma %.4f m per UAV (%s)\n",
@@ -124,99 +125,61 @@ int run_montecarlo(const SwarmArgs& a) {
   Progress progress("swarm-montecarlo", static_cast<std::size_t>(16 * a.trials));
   Progress* pr = a.quiet ? nullptr : &progress;
   std::size_t done = 0;
-  std::vector<Row> rows;
-
-  // (a)
-  for (double mu : kMuEta_mm)
-    for (int s = 0; s < 4; ++s) {
-      sw::InfraErrorScenario sc = base;
-      sc.mu_eta_m = mu / 1000;
-      sc.sigma_eta_m = kSigmaEta_mm[s] / 1000;
-      if (const std::string e = sc.validate(); !e.empty()) throw std::invalid_argument(e);
-      const auto t = run_parallel<sw::GroundTrial>(
-          a.trials, a.threads, pr, done, [&](std::int64_t f, std::int64_t c) {
-            return sw::run_infra_error_trials(sc, a.seed, f, c);
-          });
-      std::vector<uwb::Vec2> e;
-      for (const auto& x : t)
-        if (x.usable()) e.push_back(x.error_m * 1000);
-      const std::string m = "~mu";
-      rows.push_back({"a", "T", mu, kSigmaEta_mm[s], sw::axis_stats(e), a.trials,
-                      {m, m, kThesisA_sd[s][0], kThesisA_sd[s][1]}});
-    }
-  // (b)
-  for (int c = 0; c < 4; ++c) {
-    sw::RangingScenario sc;
-    sc.mission.range_bias_m = kRho_mm[c][0] / 1000;
-    sc.mission.range_sigma_m = kRho_mm[c][1] / 1000;
-    sc.epochs = a.epochs;
-    sc.fix.toa_sigma_m = toa;
-    if (const std::string e = sc.validate(); !e.empty()) throw std::invalid_argument(e);
-    const auto t = run_parallel<sw::RangingTrial>(
-        a.trials, a.threads, pr, done, [&](std::int64_t f, std::int64_t n) {
-          return sw::run_ranging_trials(sc, a.seed, f, n);
+  sw::Table35Options opt;
+  opt.trials = a.trials;
+  opt.seed = a.seed;
+  opt.toa_sigma_m = toa;
+  opt.epochs = a.epochs;
+  sw::Table35Runners runners;
+  runners.infra = [&](const sw::InfraErrorScenario& sc, std::int64_t n) {
+    return run_parallel<sw::GroundTrial>(
+        n, a.threads, pr, done,
+        [&](std::int64_t f, std::int64_t c) {
+          return sw::run_infra_error_trials(sc, a.seed, f, c);
         });
-    for (int i = 0; i < 7; ++i) {
-      std::vector<uwb::Vec2> e;
-      for (const auto& x : t) {
-        if (!x.usable()) continue;
-        e.push_back(1000 * (i < 6 ? x.uav_error_m[static_cast<std::size_t>(i)] : x.ground.error_m));
-      }
-      Row r{"b", i < 6 ? "p" + std::to_string(i + 1) : "T", kRho_mm[c][0], kRho_mm[c][1],
-            sw::axis_stats(e), a.trials, {}};
-      for (int k = 0; k < 4; ++k) r.thesis[k] = kThesisB[i][c][k];
-      rows.push_back(r);
-    }
-  }
+  };
+  runners.ranging = [&](const sw::RangingScenario& sc, std::int64_t n) {
+    return run_parallel<sw::RangingTrial>(
+        n, a.threads, pr, done,
+        [&](std::int64_t f, std::int64_t c) { return sw::run_ranging_trials(sc, a.seed, f, c); });
+  };
+  const sw::Table35 table = sw::table35(opt, runners);
+  const std::vector<sw::Table35Row>& rows = table.rows;
   if (pr) pr->finish();
 
   std::printf("\nTable 3.5, first half: p_hat_T - p_T [mm] (thesis labels sigma_n, mu_H = our "
               "sigma_eta, mu_eta); ours / thesis\n");
   std::printf("%8s %8s | %7s %7s | %7s %7s | %13s %13s | %6s\n", "mu_eta", "sigma", "mu_x",
               "mu_y", "thesis", "", "sd_x / thesis", "sd_y / thesis", "usable");
-  for (const Row& r : rows) {
+  for (const sw::Table35Row& r : rows) {
     if (r.part != "a") continue;
+    const auto th = thesis_of(r);
     std::printf("%8.0f %8.0f | %+7.0f %+7.0f | %7s %7s | %5.0f / %-5s %5.0f / %-5s | %6lld\n",
-                r.mu_mm, r.sigma_mm, r.st.mean_m.x(), r.st.mean_m.y(), r.thesis[0].c_str(),
-                r.thesis[1].c_str(), r.st.sd_m.x(), r.thesis[2].c_str(), r.st.sd_m.y(),
-                r.thesis[3].c_str(), static_cast<long long>(r.st.n));
+                r.mu_mm, r.sigma_mm, r.error_mm.mean_m.x(), r.error_mm.mean_m.y(), th[0].c_str(),
+                th[1].c_str(), r.error_mm.sd_m.x(), th[2].c_str(), r.error_mm.sd_m.y(),
+                th[3].c_str(), static_cast<long long>(r.error_mm.n));
   }
   std::printf("\nTable 3.5, second half: p_hat_i - p_i, p_hat_T - p_T [mm]; ours (thesis)\n");
   for (int c = 0; c < 4; ++c) {
-    std::printf("mu_rho = %.0f, sigma_rho = %.0f mm%s\n", kRho_mm[c][0], kRho_mm[c][1],
+    const auto& rho = kRho_mm[static_cast<std::size_t>(c)];
+    std::printf("mu_rho = %.0f, sigma_rho = %.0f mm%s\n", rho[0], rho[1],
                 c >= 2 ? " (thesis column group without a mu_rho label: read as 500)" : "");
     std::printf("  %-3s | %15s %15s | %15s %15s | %6s\n", "", "mu_x", "mu_y", "sd_x", "sd_y",
                 "usable");
-    for (const Row& r : rows) {
-      if (r.part != "b" || r.mu_mm != kRho_mm[c][0] || r.sigma_mm != kRho_mm[c][1]) continue;
+    for (const sw::Table35Row& r : rows) {
+      if (r.part != "b" || r.group != c) continue;
+      const auto th = thesis_of(r);
       std::printf("  %-3s | %+6.0f (%6s) %+6.0f (%6s) | %6.0f (%6s) %6.0f (%6s) | %6lld\n",
-                  r.entity.c_str(), r.st.mean_m.x(), r.thesis[0].c_str(), r.st.mean_m.y(),
-                  r.thesis[1].c_str(), r.st.sd_m.x(), r.thesis[2].c_str(), r.st.sd_m.y(),
-                  r.thesis[3].c_str(), static_cast<long long>(r.st.n));
-    }
-  }
-  // The thesis's qualitative findings, checked on ours.
-  const auto find = [&](const char* part, const char* ent, double mu, double sg) -> const Row& {
-    for (const Row& r : rows)
-      if (r.part == part && r.entity == ent && r.mu_mm == mu && r.sigma_mm == sg) return r;
-    throw std::logic_error("swarm-montecarlo: missing row");
-  };
-  bool bias_follows = true, precision_same = true;
-  for (double sg : kSigmaEta_mm) {
-    const Row& r0 = find("a", "T", 0, sg);
-    for (double mu : {500.0, 1000.0}) {
-      const Row& r = find("a", "T", mu, sg);
-      bias_follows = bias_follows && std::abs(r.st.mean_m.x() - r0.st.mean_m.x() - mu) < 0.1 * mu &&
-                     std::abs(r.st.mean_m.y() - r0.st.mean_m.y() - mu) < 0.1 * mu;
-      precision_same = precision_same && std::abs(r.st.sd_m.norm() / r0.st.sd_m.norm() - 1) < 0.1;
+                  r.entity.c_str(), r.error_mm.mean_m.x(), th[0].c_str(), r.error_mm.mean_m.y(),
+                  th[1].c_str(), r.error_mm.sd_m.x(), th[2].c_str(), r.error_mm.sd_m.y(),
+                  th[3].c_str(), static_cast<long long>(r.error_mm.n));
     }
   }
   std::printf("\ncheck (a): a bias mu_eta moves the fix by mu_eta on both axes: %s; it leaves the "
               "precision unchanged (within 10 %%): %s\n",
-              bias_follows ? "PASS" : "FAIL", precision_same ? "PASS" : "FAIL");
-  const bool worse = find("b", "T", 0, 500).st.sd_m.norm() > find("b", "T", 0, 100).st.sd_m.norm();
+              table.bias_moves_fix ? "PASS" : "FAIL", table.precision_unchanged ? "PASS" : "FAIL");
   std::printf("check (b): sigma_rho 500 mm gives a wider ground-entity error than 100 mm: %s\n",
-              worse ? "PASS" : "FAIL");
+              table.wider_with_sigma_rho ? "PASS" : "FAIL");
 
   const std::filesystem::path dir(a.out);
   std::filesystem::create_directories(dir);
@@ -226,11 +189,12 @@ int run_montecarlo(const SwarmArgs& a) {
     if (!f) throw std::runtime_error(csv.string() + ": cannot open for writing");
     f << "part,mu_mm,sigma_mm,entity,trials,usable,mean_x_mm,mean_y_mm,sd_x_mm,sd_y_mm,"
          "thesis_mean_x_mm,thesis_mean_y_mm,thesis_sd_x_mm,thesis_sd_y_mm\n";
-    for (const Row& r : rows) {
+    for (const sw::Table35Row& r : rows) {
+      const sw::AxisStats& st = r.error_mm;
       f << r.part << ',' << r.mu_mm << ',' << r.sigma_mm << ',' << r.entity << ',' << r.trials
-        << ',' << r.st.n << ',' << g17(r.st.mean_m.x()) << ',' << g17(r.st.mean_m.y()) << ','
-        << g17(r.st.sd_m.x()) << ',' << g17(r.st.sd_m.y());
-      for (const std::string& t : r.thesis) f << ',' << t;
+        << ',' << st.n << ',' << g17(st.mean_m.x()) << ',' << g17(st.mean_m.y()) << ','
+        << g17(st.sd_m.x()) << ',' << g17(st.sd_m.y());
+      for (const std::string& t : thesis_of(r)) f << ',' << t;
       f << '\n';
     }
     f.close();

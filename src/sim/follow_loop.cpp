@@ -9,6 +9,7 @@
 #include <unordered_map>
 #include <variant>
 
+#include "uwb/core/stats.hpp"
 #include "uwb/follow/fix_error.hpp"
 #include "uwb/sim/rng.hpp"
 
@@ -238,8 +239,7 @@ FollowLoopSummary summarize(const FollowLoopResult& r, double t_from) {
   double e2 = 0;
   for (double e : err) e2 += e * e;
   s.track_rmse_m = std::sqrt(e2 / n);
-  std::sort(err.begin(), err.end());
-  s.track_p95_m = err[std::min(err.size() - 1, static_cast<std::size_t>(0.95 * n))];
+  s.track_p95_m = quantile(std::move(err), 0.95);  // type 7 (core/stats.hpp)
   s.fix_rmse_m = n_fix ? std::sqrt(fix2 / static_cast<double>(n_fix)) : 0;
   s.distance_mean_m = d_sum / n;
   s.stopped_fraction = static_cast<double>(stopped) / n;

@@ -1,10 +1,12 @@
 // The figure-8 ground entity of thesis Figs 3.23-3.24 (figure8.hpp).
 #include "uwb/swarm/figure8.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
 #include "uwb/core/check.hpp"
+#include "uwb/core/stats.hpp"
 
 namespace uwb::swarm {
 
@@ -65,6 +67,45 @@ std::vector<Figure8Epoch> run_figure8(const Figure8Options& o, std::uint64_t see
     out.push_back(std::move(f));
   }
   return out;
+}
+
+}  // namespace uwb::swarm
+
+namespace uwb::swarm {
+
+Figure8Summary summarize_figure8(std::span<const std::vector<Figure8Epoch>> runs, int bins) {
+  UWB_CHECK(bins >= 1, "summarize_figure8: bins must be >= 1");
+  Figure8Summary s;
+  std::int64_t swaps = 0;
+  for (const std::vector<Figure8Epoch>& run : runs) {
+    UWB_CHECK(!run.empty(), "summarize_figure8: a run without epochs");
+    for (const Figure8Epoch& e : run) {
+      if (e.epoch == 0) continue;
+      ++s.fixes;
+      if (usable(e.status))
+        s.errors_m.push_back(e.error());
+      else
+        ++s.failed;
+    }
+    swaps += run.back().swaps;
+  }
+  s.swaps_per_run =
+      runs.empty() ? 0.0 : static_cast<double>(swaps) / static_cast<double>(runs.size());
+  s.error_m = axis_stats(s.errors_m);
+  std::vector<double> norm, comp, ex, ey;
+  for (const Vec2& e : s.errors_m) {
+    norm.push_back(e.norm());
+    comp.push_back(std::abs(e.x()));
+    comp.push_back(std::abs(e.y()));
+    ex.push_back(e.x());
+    ey.push_back(e.y());
+  }
+  s.median_m = quantile(norm, 0.5);
+  s.p95_m = quantile(norm, 0.95);
+  if (!comp.empty()) s.hist_hi_m = std::max(0.1, std::ceil(quantile(comp, 0.995) * 10) / 10);
+  s.ex_hist = histogram(ex, -s.hist_hi_m, s.hist_hi_m, bins);
+  s.ey_hist = histogram(ey, -s.hist_hi_m, s.hist_hi_m, bins);
+  return s;
 }
 
 }  // namespace uwb::swarm

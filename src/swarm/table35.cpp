@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include "uwb/core/check.hpp"
 
@@ -110,6 +111,93 @@ AxisStats axis_stats(const std::vector<Vec2>& e) {
   for (const Vec2& x : e) v += (x - s.mean_m).cwiseAbs2();
   s.sd_m = (v / static_cast<double>(s.n - 1)).cwiseSqrt();
   return s;
+}
+
+}  // namespace uwb::swarm
+
+// ---- the table (Table 3.5, both halves) -----------------------------------------------------
+
+namespace uwb::swarm {
+
+std::string Table35Options::validate() const {
+  if (trials < 2) return "trials: must be >= 2";
+  if (epochs < 1) return "epochs: must be >= 1";
+  if (!std::isfinite(toa_sigma_m) || !(toa_sigma_m > 0)) return "toa_sigma_m: must be > 0";
+  return {};
+}
+
+const Table35Row* Table35::find(const std::string& part, const std::string& entity, double mu_mm,
+                                double sigma_mm) const {
+  for (const Table35Row& r : rows)
+    if (r.part == part && r.entity == entity && r.mu_mm == mu_mm && r.sigma_mm == sigma_mm)
+      return &r;
+  return nullptr;
+}
+
+Table35 table35(const Table35Options& o, const Table35Runners& run) {
+  if (const std::string e = o.validate(); !e.empty()) throw std::invalid_argument(e);
+  const auto infra = [&](const InfraErrorScenario& sc) {
+    if (const std::string e = sc.validate(); !e.empty()) throw std::invalid_argument(e);
+    auto t = run.infra ? run.infra(sc, o.trials) : run_infra_error_trials(sc, o.seed, 0, o.trials);
+    UWB_CHECK(static_cast<std::int64_t>(t.size()) == o.trials, "table35: runner gave != n trials");
+    return t;
+  };
+  const auto ranging = [&](const RangingScenario& sc) {
+    if (const std::string e = sc.validate(); !e.empty()) throw std::invalid_argument(e);
+    auto t = run.ranging ? run.ranging(sc, o.trials) : run_ranging_trials(sc, o.seed, 0, o.trials);
+    UWB_CHECK(static_cast<std::int64_t>(t.size()) == o.trials, "table35: runner gave != n trials");
+    return t;
+  };
+  Table35 tab;
+  // (a)
+  InfraErrorScenario base;
+  base.fix.toa_sigma_m = o.toa_sigma_m;
+  for (std::size_t g = 0; g < kTable35MuEta_mm.size(); ++g)
+    for (std::size_t s = 0; s < kTable35SigmaEta_mm.size(); ++s) {
+      InfraErrorScenario sc = base;
+      sc.mu_eta_m = kTable35MuEta_mm[g] / 1000;
+      sc.sigma_eta_m = kTable35SigmaEta_mm[s] / 1000;
+      std::vector<Vec2> e;
+      for (const GroundTrial& x : infra(sc))
+        if (x.usable()) e.push_back(x.error_m * 1000);
+      tab.rows.push_back({"a", "T", kTable35MuEta_mm[g], kTable35SigmaEta_mm[s],
+                          static_cast<int>(g), static_cast<int>(s), axis_stats(e), o.trials});
+    }
+  // (b)
+  for (std::size_t c = 0; c < kTable35Rho_mm.size(); ++c) {
+    RangingScenario sc;
+    sc.mission.range_bias_m = kTable35Rho_mm[c][0] / 1000;
+    sc.mission.range_sigma_m = kTable35Rho_mm[c][1] / 1000;
+    sc.epochs = o.epochs;
+    sc.fix.toa_sigma_m = o.toa_sigma_m;
+    const std::vector<RangingTrial> t = ranging(sc);
+    for (int i = 0; i < 7; ++i) {
+      std::vector<Vec2> e;
+      for (const RangingTrial& x : t) {
+        if (!x.usable()) continue;
+        e.push_back(1000 * (i < 6 ? x.uav_error_m[static_cast<std::size_t>(i)] : x.ground.error_m));
+      }
+      std::string entity = "T";
+      if (i < 6) entity.assign(1, 'p').append(std::to_string(i + 1));  // p1..p6
+      tab.rows.push_back({"b", entity, kTable35Rho_mm[c][0],
+                          kTable35Rho_mm[c][1], static_cast<int>(c), i, axis_stats(e), o.trials});
+    }
+  }
+  // The thesis's qualitative findings, checked on ours.
+  for (double sg : kTable35SigmaEta_mm) {
+    const Table35Row& r0 = *tab.find("a", "T", 0, sg);
+    for (double mu : {500.0, 1000.0}) {
+      const Table35Row& r = *tab.find("a", "T", mu, sg);
+      const Vec2 shift = r.error_mm.mean_m - r0.error_mm.mean_m;
+      tab.bias_moves_fix = tab.bias_moves_fix && std::abs(shift.x() - mu) < 0.1 * mu &&
+                           std::abs(shift.y() - mu) < 0.1 * mu;
+      const double sd_ratio = r.error_mm.sd_m.norm() / r0.error_mm.sd_m.norm();
+      tab.precision_unchanged = tab.precision_unchanged && std::abs(sd_ratio - 1) < 0.1;
+    }
+  }
+  tab.wider_with_sigma_rho = tab.find("b", "T", 0, 500)->error_mm.sd_m.norm() >
+                             tab.find("b", "T", 0, 100)->error_mm.sd_m.norm();
+  return tab;
 }
 
 }  // namespace uwb::swarm

@@ -13,11 +13,14 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
+#include "uwb/core/histogram.hpp"
 #include "uwb/swarm/ground_fix.hpp"
 #include "uwb/swarm/mission.hpp"
+#include "uwb/swarm/table35.hpp"
 
 namespace uwb::swarm {
 
@@ -57,5 +60,22 @@ struct Figure8Epoch {
 
 /// Runs one run (epochs 0..epochs, the fix at each). Precondition: o valid, run >= 0.
 std::vector<Figure8Epoch> run_figure8(const Figure8Options& o, std::uint64_t seed, int run);
+
+/// Fig. 3.24's numbers: every fix after l = 0 of the runs given, pooled in run order.
+struct Figure8Summary {
+  std::int64_t fixes = 0;       ///< fixes after l = 0
+  std::int64_t failed = 0;      ///< of them, not usable
+  double swaps_per_run = 0;     ///< role swaps at the last epoch, mean over runs
+  AxisStats error_m;            ///< p_hat_T - p_T over the usable fixes [m] (n = usable)
+  double median_m = 0, p95_m = 0;  ///< type-7 quantiles of |p_hat_T - p_T| [m]
+  /// The histograms' half width: the 99.5 % quantile of |e_x|, |e_y| rounded up to 0.1 m
+  /// (at least 0.1 m; 1 m without fixes).
+  double hist_hi_m = 1;
+  Histogram ex_hist, ey_hist;   ///< of e_x, e_y over [-hist_hi_m, hist_hi_m)
+  std::vector<Vec2> errors_m;   ///< the usable fixes' errors, in run and epoch order
+};
+
+/// Summarizes runs of run_figure8 (each with at least one epoch); histograms of `bins` bins.
+Figure8Summary summarize_figure8(std::span<const std::vector<Figure8Epoch>> runs, int bins = 60);
 
 }  // namespace uwb::swarm
