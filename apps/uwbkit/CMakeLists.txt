@@ -3,7 +3,7 @@ find_package(nlohmann_json 3 REQUIRED)
 file(GLOB UWBKIT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(uwbkit ${UWBKIT_SOURCES})
 target_link_libraries(uwbkit PRIVATE uwb::solve uwb::relative uwb::sync uwb::swarm uwb::sim uwb::io CLI11::CLI11 nlohmann_json::nlohmann_json)
-target_compile_definitions(uwbkit PRIVATE UWBKIT_VERSION="${PROJECT_VERSION}" UWB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_definitions(uwbkit PRIVATE UWBKIT_VERSION="${PROJECT_VERSION}")
 uwb_target_defaults(uwbkit)
 # UWB_UNITY_APP: the commands compile in batches of eight. CLI11 2.1 is header-only, and every
 # source that includes it compiles its virtual functions and validator objects again (about
@@ -16,3 +16,18 @@ if(UWB_UNITY_APP)
     PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 endif()
 install(TARGETS uwbkit RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# The files uwbkit ships (scenarios, example records), found at run time beside the binary
+# (share.hpp): installed to <prefix>/share/uwbkit and staged in <build>/share/uwbkit, so the
+# build tree's uwbkit finds them the same way an installed one does.
+file(GLOB _uwbkit_scenarios CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scenarios/*.yaml)
+file(GLOB _uwbkit_examples CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/data/examples/*)
+foreach(f ${_uwbkit_scenarios})
+  get_filename_component(n ${f} NAME)
+  configure_file(${f} ${CMAKE_BINARY_DIR}/share/uwbkit/scenarios/${n} COPYONLY)
+endforeach()
+foreach(f ${_uwbkit_examples})
+  get_filename_component(n ${f} NAME)
+  configure_file(${f} ${CMAKE_BINARY_DIR}/share/uwbkit/examples/${n} COPYONLY)
+endforeach()
+install(FILES ${_uwbkit_scenarios} DESTINATION ${CMAKE_INSTALL_DATADIR}/uwbkit/scenarios)
+install(FILES ${_uwbkit_examples} DESTINATION ${CMAKE_INSTALL_DATADIR}/uwbkit/examples)

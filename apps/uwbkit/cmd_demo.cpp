@@ -25,6 +25,7 @@
 
 #include "command.hpp"
 #include "common.hpp"
+#include "share.hpp"
 #include "uwb/io/scenario.hpp"
 #include "uwb/io/scenario_override.hpp"
 #include "uwb/io/track_store.hpp"
@@ -38,7 +39,7 @@ namespace {
 namespace fs = std::filesystem;
 
 struct DemoArgs {
-  std::string scenario = std::string(UWB_SOURCE_DIR) + "/scenarios/demo-lab.yaml";
+  std::string scenario = shipped_file("scenarios/demo-lab.yaml").string();
   std::optional<std::int64_t> tags;
   std::optional<double> duration_s;
   std::optional<std::uint64_t> seed;

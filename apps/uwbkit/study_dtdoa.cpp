@@ -18,6 +18,7 @@
 
 #include "command.hpp"
 #include "common.hpp"
+#include "share.hpp"
 #include "study.hpp"
 #include "uwb/core/constants.hpp"
 #include "uwb/io/scenario.hpp"
@@ -39,7 +40,7 @@ struct DtdoaStudyArgs {
 };
 
 Scenario lab_scenario() {
-  return uwb::io::read_scenario(std::string(UWB_SOURCE_DIR) + "/scenarios/lab-2.5.yaml");
+  return uwb::io::read_scenario(shipped_file("scenarios/lab-2.5.yaml").string());
 }
 
 // The thesis's static test points P_i are not given as coordinates: four points inside the

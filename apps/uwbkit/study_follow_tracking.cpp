@@ -20,6 +20,7 @@
 
 #include "command.hpp"
 #include "common.hpp"
+#include "share.hpp"
 #include "study.hpp"
 #include "uwb/follow/calibration.hpp"
 #include "uwb/io/scenario.hpp"
@@ -32,7 +33,7 @@ namespace {
 namespace fs = std::filesystem;
 
 struct TrackingArgs {
-  std::string scenario = std::string(UWB_SOURCE_DIR) + "/scenarios/leader-follower.yaml";
+  std::string scenario = shipped_file("scenarios/leader-follower.yaml").string();
   int runs = 8;
   double duration_s = 120;
   std::uint64_t seed = 1;
