@@ -2,7 +2,8 @@
 #   make demo   installs what is missing (Debian packages, as root), builds, runs the main job
 #   make test   installs, builds with warnings as errors, runs every test (incl. ASan/UBSan on
 #               core and io, and a consumer project built against the install tree)
-# Other targets: make build, make bench, make fuzz, make install PREFIX=..., make clean.
+# Other targets: make build, make bench, make fuzz, make install PREFIX=..., make clean,
+#   make golden (rewrite the golden outputs of tests/golden/ after a reviewed change).
 
 BUILD      ?= build
 BUILD_SAN  ?= build-asan
@@ -17,7 +18,7 @@ DEB_PACKAGES = cmake make g++ clang libclang-rt-14-dev pkg-config \
   libyaml-cpp-dev libboost-dev libsqlite3-dev \
   gnuplot-nox python3 python3-numpy python3-scipy python3-simpy
 
-.PHONY: all deps build test demo bench fuzz install clean
+.PHONY: all deps configure build test demo bench fuzz install clean golden
 
 all: build
 
@@ -33,8 +34,10 @@ deps:
 # Both builds compile the test binaries as unity builds (UWB_UNITY_TESTS): their suites share
 # gtest's and Eigen's templates. A plain cmake configure keeps one object per test source, so a
 # test that misses an include still fails there.
-build: deps
+configure: deps
 	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release -DUWB_WERROR=ON -DUWB_UNITY_TESTS=ON -DUWB_UNITY_APP=ON $(CMAKE_ARGS)
+
+build: configure
 	cmake --build $(BUILD) -j $(JOBS)
 
 # The sanitizer run comes first so that the main suite's ctest summary closes the output. Its
@@ -49,7 +52,9 @@ test: build
 	  ctest --output-on-failure -j $(JOBS) -L 'core|io|sim|sync|filter|follow|swarm|relative|solve' --timeout 600
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS) --timeout 600
 
-demo: build
+# Only what the demo needs: the uwbkit target and the libraries it links (not tests or benches).
+demo: configure
+	cmake --build $(BUILD) -j $(JOBS) --target uwbkit
 	./$(BUILD)/apps/uwbkit/uwbkit demo
 
 bench: build
@@ -72,6 +77,11 @@ fuzz: deps
 	CC=clang CXX=clang++ cmake -S . -B $(BUILD_FUZZ) -DCMAKE_BUILD_TYPE=RelWithDebInfo \
 	  -DUWB_BUILD_FUZZ=ON -DUWB_BUILD_TESTS=OFF -DUWB_BUILD_BENCH=OFF -DUWB_BUILD_APPS=OFF -DUWB_BUILD_EXAMPLES=OFF
 	cmake --build $(BUILD_FUZZ) -j $(JOBS)
+
+# The golden outputs (tests/golden/golden.py): rewrite them from this build's uwbkit, then review
+# `git diff tests/golden` and commit it saying why the output changed.
+golden: configure
+	scripts/regen-golden $(BUILD)
 
 install: build
 	cmake --install $(BUILD) --prefix $(PREFIX)

@@ -24,6 +24,7 @@ endif()
 target_link_libraries(uwb_io_tests PRIVATE uwb::filter)
 if(TARGET uwbkit)
   add_subdirectory(apps)
+  add_subdirectory(golden)
 endif()
 # find_package(uwbkit) from an install tree, built by a separate consumer project.
 add_test(NAME install_consumer
@@ -31,3 +32,10 @@ add_test(NAME install_consumer
                  ${CMAKE_BINARY_DIR}/install-test)
 set_tests_properties(install_consumer PROPERTIES LABELS install RUN_SERIAL TRUE)
 add_subdirectory(${PROJECT_SOURCE_DIR}/fuzz/replay ${CMAKE_BINARY_DIR}/fuzz-replay)
+# An installed uwbkit, its prefix moved elsewhere, runs the demo and every study (share/uwbkit).
+if(TARGET uwbkit)
+  add_test(NAME install_relocated
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/relocate_test.sh ${CMAKE_BINARY_DIR}
+                   ${CMAKE_BINARY_DIR}/install-relocated)
+  set_tests_properties(install_relocated PROPERTIES LABELS install RUN_SERIAL TRUE)
+endif()

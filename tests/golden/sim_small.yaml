@@ -1,5 +1,5 @@
-# Golden scenario: a change in the simulator's output under this seed shows up as a diff of
-# tests/golden/sim_small.jsonl (regenerate with UWB_UPDATE_GOLDEN=1 and review the diff).
+# Golden scenario of the simulate case (tests/golden/golden.py): a change in the simulator's
+# output under this seed shows up as a failing golden_simulate test (regenerate: scripts/regen-golden).
 name: golden-small
 description: DTDoA, a master, 3 anchors behind one wall, a walking tag and a static one
 duration_s: 0.08

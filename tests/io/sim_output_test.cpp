@@ -1,6 +1,7 @@
 // What the simulator writes, read back through the record codecs: a JSONL and CSV round trip
 // that loses nothing, a 60 s DTDoA run whose 40-bit stamps wrap three times and unwrap to a
-// monotonic clock, and a golden scenario whose output under a fixed seed must not change.
+// monotonic clock. (The simulator's golden output is tests/golden/simulate, compared by
+// tests/golden/golden.py with stated tolerances.)
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -146,33 +147,6 @@ TEST(SimOutput, SixtySecondsCrossThreeWrapsAndUnwrapMonotonic) {
   // Unwrapped ticks advance with true time at the tag's rate (within +-10 ppm).
   const double rate = static_cast<double>(u_last - u0) * kDwTick_s / (t_last - t0);
   EXPECT_NEAR(rate, 1.0, 11e-6);
-}
-
-TEST(SimOutput, GoldenScenarioIsStable) {
-  const std::string dir = std::string(UWB_SOURCE_DIR) + "/tests/golden/";
-  const sim::Scenario s = io::read_scenario(dir + "sim_small.yaml");
-  std::ostringstream got;
-  for (const Record& r : run(s)) io::write_jsonl(got, r);
-  const std::string golden = dir + "sim_small.jsonl";
-  if (std::getenv("UWB_UPDATE_GOLDEN")) {
-    std::ofstream(golden) << got.str();
-    GTEST_SKIP() << "rewrote " << golden;
-  }
-  std::ifstream in(golden);
-  ASSERT_TRUE(in) << golden << " missing: run with UWB_UPDATE_GOLDEN=1";
-  std::stringstream want;
-  want << in.rdbuf();
-  // Line by line, so a failure names the first record that changed.
-  std::istringstream a(got.str()), b(want.str());
-  std::string la, lb;
-  std::size_t line = 0;
-  while (true) {
-    const bool ga = static_cast<bool>(std::getline(a, la));
-    const bool gb = static_cast<bool>(std::getline(b, lb));
-    ++line;
-    if (!ga && !gb) break;
-    ASSERT_EQ(la, lb) << "first difference at line " << line << " of " << golden;
-  }
 }
 
 }  // namespace
