@@ -39,3 +39,7 @@ if(TARGET uwbkit)
                    ${CMAKE_BINARY_DIR}/install-relocated)
   set_tests_properties(install_relocated PROPERTIES LABELS install RUN_SERIAL TRUE)
 endif()
+# The README's documentation table lists every page of docs/.
+add_test(NAME docs_index
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/docs_index_test.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(docs_index PROPERTIES LABELS docs)
