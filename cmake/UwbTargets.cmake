@@ -46,6 +46,8 @@ function(uwb_test)
   cmake_parse_arguments(T "" "NAME" "SOURCES;DEPS;LABELS" ${ARGN})
   add_executable(${T_NAME} ${T_SOURCES})
   target_link_libraries(${T_NAME} PRIVATE ${T_DEPS} GTest::gtest GTest::gtest_main)
+  # tests/common: helpers every suite may use (seed.hpp: printed seeds, the library's generator).
+  target_include_directories(${T_NAME} PRIVATE ${PROJECT_SOURCE_DIR}/tests/common)
   target_compile_definitions(${T_NAME} PRIVATE
     UWB_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     UWB_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")

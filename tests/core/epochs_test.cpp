@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <set>
 
+#include "seed.hpp"
 #include "uwb/core/random.hpp"
 
 #include "uwb/solve/epochs.hpp"
@@ -147,7 +148,7 @@ void expect_one_epoch_per_round(std::span<const Rec> in, const std::vector<Epoch
 
 TEST(Epochs, RegularStreamsGiveOneEpochPerRound) {
   constexpr std::uint64_t kSeed = 2201;
-  std::printf("seed %llu\n", static_cast<unsigned long long>(kSeed));
+  uwb::test::print_seed(kSeed);
   struct Rate {
     double hz, spread_s;
   };
@@ -178,7 +179,7 @@ TEST(Epochs, RegularStreamsGiveOneEpochPerRound) {
 // period, and no record is lost (simulate_cli's DS-TWR room is such a stream).
 TEST(Epochs, RoundRobinWithMissingRecordsHoldsEachAnchorOnceWithinAPeriod) {
   constexpr std::uint64_t kSeed = 2203;
-  std::printf("seed %llu\n", static_cast<unsigned long long>(kSeed));
+  uwb::test::print_seed(kSeed);
   for (int n : {4, 6, 8}) {
     const double period_s = 0.01 * n;  // 10 ms slots
     const Stream s = regular_stream(1 / period_s, n, (n - 1) * 0.01, 0.0005, 300, mix_seed(kSeed, n));

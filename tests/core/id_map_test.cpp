@@ -8,25 +8,26 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
-#include <random>
 #include <string>
 #include <string_view>
 #include <unordered_map>
 #include <vector>
+
+#include "seed.hpp"
+#include "uwb/core/random.hpp"
 
 namespace uwb {
 namespace {
 
 TEST(IdMap, IdEqAgreesWithStringCompareAtEveryLengthAndPosition) {
   const unsigned seed = 20261223;
-  std::printf("[ seed     ] %u\n", seed);
-  std::mt19937 rng(seed);
-  std::uniform_int_distribution<int> byte(1, 255);
+  uwb::test::print_seed(seed);
+  uwb::Rng rng(seed);
   for (std::size_t n = 0; n <= 40; ++n) {
     SCOPED_TRACE("length " + std::to_string(n));
     // Each id alone in a heap block of exactly its size, so that ASan sees any byte past it.
     std::vector<char> a(n), b(n);
-    for (std::size_t i = 0; i < n; ++i) a[i] = b[i] = static_cast<char>(byte(rng));
+    for (std::size_t i = 0; i < n; ++i) a[i] = b[i] = static_cast<char>(rng.uniform_int(1, 255));
     const std::string_view va(a.data(), n), vb(b.data(), n);
     EXPECT_TRUE(IdEq::same(va, vb));
     for (std::size_t i = 0; i < n; ++i) {
@@ -42,11 +43,11 @@ TEST(IdMap, IdEqAgreesWithStringCompareAtEveryLengthAndPosition) {
     }
   }
   // Random pairs of short ids from a small alphabet (many equal, many near-equal).
-  std::uniform_int_distribution<int> len(0, 12), ch(0, 2);
   for (int t = 0; t < 20000; ++t) {
-    std::string x(static_cast<std::size_t>(len(rng)), 'A'), y(static_cast<std::size_t>(len(rng)), 'A');
-    for (char& c : x) c = static_cast<char>('A' + ch(rng));
-    for (char& c : y) c = static_cast<char>('A' + ch(rng));
+    std::string x(static_cast<std::size_t>(rng.uniform_int(0, 12)), 'A');
+    std::string y(static_cast<std::size_t>(rng.uniform_int(0, 12)), 'A');
+    for (char& c : x) c = static_cast<char>('A' + static_cast<int>(rng.uniform_int(0, 2)));
+    for (char& c : y) c = static_cast<char>('A' + static_cast<int>(rng.uniform_int(0, 2)));
     ASSERT_EQ(IdEq::same(x, y), x == y) << x << " vs " << y;
   }
 }

@@ -4,9 +4,10 @@
 
 #include <cstdint>
 #include <map>
-#include <random>
 #include <string>
 
+#include "seed.hpp"
+#include "uwb/core/random.hpp"
 #include "uwb/core/rx_payload.hpp"
 
 namespace uwb {
@@ -27,15 +28,15 @@ void expect_same(const RxPayload& p, const Map& m) {
 
 TEST(RxPayload, MatchesStdMapOnRandomOperations) {
   const std::uint64_t seed = 20261221;
-  std::printf("seed %llu\n", static_cast<unsigned long long>(seed));
-  std::mt19937_64 rng(seed);
+  uwb::test::print_seed(seed);
+  uwb::Rng rng(seed);
   const char* keys[] = {"m_seq", "m_tx1", "m_rx1", "m_tx2", "m_rx2", "rssi_dbm", "fp_dbm", "a", "z"};
   RxPayload p;
   Map m;
   for (int step = 0; step < 5000; ++step) {
-    const std::string k = keys[rng() % 9];
-    const double v = static_cast<double>(rng() % 1000);
-    switch (rng() % 6) {
+    const std::string k = keys[rng.engine()() % 9];
+    const double v = static_cast<double>(rng.engine()() % 1000);
+    switch (rng.engine()() % 6) {
       case 0: {
         const auto a = p.emplace(k, v);
         const auto b = m.emplace(k, v);
@@ -67,7 +68,7 @@ TEST(RxPayload, MatchesStdMapOnRandomOperations) {
         }
         break;
       default:
-        if (rng() % 50 == 0) {
+        if (rng.engine()() % 50 == 0) {
           p.clear();
           m.clear();
         }

@@ -7,7 +7,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <random>
+
+#include "uwb/core/random.hpp"
 
 namespace uwb::filter {
 namespace {
@@ -32,15 +33,14 @@ TEST(FixTracker, FollowsNoiseFreeConstantVelocityExactly) {
 TEST(FixTracker, LowersTheErrorOfNoisyFixes) {
   const unsigned seed = 5;
   SCOPED_TRACE("seed " + std::to_string(seed));
-  std::mt19937_64 rng(seed);
-  std::normal_distribution<double> n(0, 0.2);
+  uwb::Rng rng(seed);
   FixTracker<2> t;
   double raw = 0, trk = 0;
   int count = 0;
   for (int k = 0; k < 2000; ++k) {
     const double s = 0.02 * k;
     const V2 truth(std::cos(0.1 * s) * 5, std::sin(0.1 * s) * 5);  // 0.5 m/s on a circle
-    const V2 z = truth + V2(n(rng), n(rng));
+    const V2 z = truth + 0.2 * rng.normal_vector<2>();
     const auto e = t.push(s, z, 0.04 * M2::Identity());
     if (k < 100) continue;
     raw += (z - truth).squaredNorm();

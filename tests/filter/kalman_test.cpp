@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <vector>
 
+#include "seed.hpp"
 #include "uwb/core/check.hpp"
 #include "uwb/filter/extended_kalman_filter.hpp"
 #include "uwb/filter/kalman_filter.hpp"
@@ -31,7 +32,7 @@ using Vec4 = Eigen::Vector4d;
 using Mat4 = Eigen::Matrix4d;
 
 void print_seed(std::uint64_t seed) {
-  std::printf("[ seed     ] %llu\n", static_cast<unsigned long long>(seed));
+  uwb::test::print_seed(seed);
 }
 
 double chi2_quantile(double p, double dof) {
@@ -140,7 +141,8 @@ TEST(Kalman, LinearAndExtendedAgreeOnALinearModel) {
   KalmanFilter<4> kf(Vec4::Zero(), Mat4::Identity());
   ExtendedKalmanFilter<4> ekf(Vec4::Zero(), Mat4::Identity());
   for (int k = 0; k < 100; ++k) {
-    const Eigen::Vector2d z(0.1 * k + 0.2 * rng.normal(), 0.2 * rng.normal());
+    const Eigen::Vector2d noise = 0.2 * rng.normal_vector<2>();
+    const Eigen::Vector2d z(0.1 * k + noise(0), noise(1));
     kf.predict(f);
     ekf.predict(f);
     EXPECT_EQ(kf.update(h, z).status, ekf.update(h, z).status);

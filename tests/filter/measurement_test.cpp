@@ -4,8 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
-#include <random>
 
+#include "seed.hpp"
+#include "uwb/core/random.hpp"
 #include "uwb/filter/position_measurement.hpp"
 #include "uwb/filter/range_measurement.hpp"
 
@@ -29,13 +30,12 @@ Eigen::Matrix<double, H::kDim, H::State::RowsAtCompileTime> numeric_jacobian(con
 
 TEST(RangeMeasurement, JacobianAgainstCentralDifferences) {
   const std::uint64_t seed = 7;
-  std::printf("[ seed     ] %llu\n", static_cast<unsigned long long>(seed));
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> u(-10, 10);
+  uwb::test::print_seed(seed);
+  uwb::Rng rng(seed);
   for (int t = 0; t < 200; ++t) {
-    const Vec3 a(u(rng), u(rng), u(rng));
+    const Vec3 a = rng.uniform_vector<3>(-10, 10);
     Eigen::Matrix<double, 6, 1> x6;
-    for (int i = 0; i < 6; ++i) x6(i) = u(rng);
+    for (int i = 0; i < 6; ++i) x6(i) = rng.uniform(-10, 10);
     const RangeMeasurement<6> h3{a, 0.1};
     Eigen::Matrix<double, 1, 6> J6;
     EXPECT_NEAR(h3.predict(x6, &J6)(0), (x6.head<3>() - a).norm(), 1e-12);
@@ -43,7 +43,7 @@ TEST(RangeMeasurement, JacobianAgainstCentralDifferences) {
     EXPECT_EQ(J6.tail<3>().norm(), 0.0);  // velocities do not enter a range
 
     Eigen::Matrix<double, 4, 1> x4;
-    for (int i = 0; i < 4; ++i) x4(i) = u(rng);
+    for (int i = 0; i < 4; ++i) x4(i) = rng.uniform(-10, 10);
     const RangeMeasurement<4, 2> h2{a, 0.1, 1.2};
     Eigen::Matrix<double, 1, 4> J4;
     const double r = h2.predict(x4, &J4)(0);

@@ -6,8 +6,9 @@
 
 #include <Eigen/Eigenvalues>
 #include <cstdio>
-#include <random>
 
+#include "seed.hpp"
+#include "uwb/core/random.hpp"
 #include "uwb/model/constant_velocity.hpp"
 #include "uwb/model/random_walk.hpp"
 #include "uwb/model/relative_motion.hpp"
@@ -30,11 +31,10 @@ typename Model::Matrix numeric_jacobian(const Model& m, const typename Model::St
 }
 
 template <class Model>
-void expect_jacobian_matches(const Model& m, std::mt19937_64& rng) {
-  std::uniform_real_distribution<double> u(-5, 5);
+void expect_jacobian_matches(const Model& m, uwb::Rng& rng) {
   for (int t = 0; t < 50; ++t) {
     typename Model::State x;
-    for (int i = 0; i < Model::kDim; ++i) x(i) = u(rng);
+    for (int i = 0; i < Model::kDim; ++i) x(i) = rng.uniform(-5, 5);
     typename Model::Matrix J;
     const auto fx = m.predict(x, &J);
     EXPECT_LT((fx - m.predict(x)).cwiseAbs().maxCoeff(), 1e-15);
@@ -80,8 +80,8 @@ TEST(ConstantVelocity, QIsPositiveDefiniteForPositiveStep) {
 
 TEST(ProcessModelJacobians, AgainstCentralDifferences) {
   const std::uint64_t seed = 2024;
-  std::printf("[ seed     ] %llu\n", static_cast<unsigned long long>(seed));
-  std::mt19937_64 rng(seed);
+  uwb::test::print_seed(seed);
+  uwb::Rng rng(seed);
   expect_jacobian_matches(ConstantVelocity2D{0.1, 1.0}, rng);
   expect_jacobian_matches(ConstantVelocity3D{0.37, 1.0}, rng);
   expect_jacobian_matches(RandomWalk<2>{0.2, 1.5}, rng);

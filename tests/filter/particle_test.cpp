@@ -10,6 +10,7 @@
 #include <limits>
 #include <vector>
 
+#include "seed.hpp"
 #include "uwb/core/check.hpp"
 #include "uwb/filter/gaussian_proposal.hpp"
 #include "uwb/filter/kalman_filter.hpp"
@@ -23,7 +24,7 @@ namespace uwb::filter {
 namespace {
 
 void print_seed(std::uint64_t seed) {
-  std::printf("[ seed     ] %llu\n", static_cast<unsigned long long>(seed));
+  uwb::test::print_seed(seed);
 }
 
 TEST(SystematicResampling, CountsAreFloorOrCeilAndUnbiased) {

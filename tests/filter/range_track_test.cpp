@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <vector>
 
+#include "seed.hpp"
 #include "uwb/core/random.hpp"
 #include "uwb/model/constant_velocity.hpp"
 
@@ -229,7 +230,7 @@ double simulated_mean_nees(int adaptive_window, double true_sigma_m, Rng& rng, i
 // the filter's prior, the fixed filter is over-confident and the adaptive one is consistent.
 TEST(RangeTrackAdaptiveNoise, CovarianceMatchingRestoresConsistencyWhenThePriorSigmaIsWrong) {
   const std::uint64_t seed = 20261223;
-  std::printf("[ seed     ] %llu\n", static_cast<unsigned long long>(seed));
+  uwb::test::print_seed(seed);
   constexpr int kRuns = 40;
   int n_fixed = 0, n_adapt = 0;
   Rng rng_fixed(seed), rng_adapt(seed);  // the same walks and noise for both
@@ -251,7 +252,7 @@ TEST(RangeTrackAdaptiveNoise, CovarianceMatchingRestoresConsistencyWhenThePriorS
 TEST(RangeTrackAdaptiveNoise, CovarianceMatchingEstimatorTracksAKnownVarianceAndKeepsItsFloor) {
   // Innovations of variance s = H P H^T + R_true with H P H^T = 0.01: R_hat converges to R_true.
   const std::uint64_t seed = 7;
-  std::printf("[ seed     ] %llu\n", static_cast<unsigned long long>(seed));
+  uwb::test::print_seed(seed);
   Rng rng(seed);
   CovarianceMatching cm;
   cm.r_m2 = 0.01;

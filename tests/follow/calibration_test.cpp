@@ -6,9 +6,10 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
-#include <random>
 
+#include "seed.hpp"
 #include "uwb/core/check.hpp"
+#include "uwb/core/random.hpp"
 
 namespace uwb::follow {
 namespace {
@@ -18,14 +19,13 @@ struct Batch {
 };
 
 // n samples at `positions` true distances (round robin), rho = rho_bar + beta(rho_bar) + eta.
-Batch simulate(std::mt19937_64& rng, int n, const model::RangeBias& bias, double sigma_m,
+Batch simulate(uwb::Rng& rng, int n, const model::RangeBias& bias, double sigma_m,
                const std::vector<double>& positions) {
-  std::normal_distribution<double> eta(0.0, sigma_m);
   Batch b;
   for (int k = 0; k < n; ++k) {
     const double d = positions[static_cast<std::size_t>(k) % positions.size()];
     b.truth_m.push_back(d);
-    b.range_m.push_back(d + bias(d) + eta(rng));
+    b.range_m.push_back(d + bias(d) + rng.normal(0.0, sigma_m));
   }
   return b;
 }
@@ -67,8 +67,8 @@ TEST(Calibration, NoiseFreeAffineBiasIsExact) {
 // sigma / sqrt(2 n) (Gaussian), corrected for the trimmed tails.
 TEST(Calibration, RecoversTable31FromSimulatedBatches) {
   constexpr std::uint64_t kSeed = 31;
-  std::printf("Calibration Monte Carlo seed %llu\n", static_cast<unsigned long long>(kSeed));
-  std::mt19937_64 rng(kSeed);
+  uwb::test::print_seed(kSeed, "Calibration Monte Carlo");
+  uwb::Rng rng(kSeed);
   const Calibration truth = thesis_table_3_1();
   Calibration est;
   for (const AnchorCalibration& a : truth.anchors) {
@@ -92,8 +92,8 @@ TEST(Calibration, RecoversTable31FromSimulatedBatches) {
 // bias's spread matches its stated Type A uncertainty.
 TEST(Calibration, MonteCarloBiasAndSigmaAreUnbiased) {
   constexpr std::uint64_t kSeed = 7;
-  std::printf("Calibration repeated-batch seed %llu\n", static_cast<unsigned long long>(kSeed));
-  std::mt19937_64 rng(kSeed);
+  uwb::test::print_seed(kSeed, "Calibration repeated-batch");
+  uwb::Rng rng(kSeed);
   constexpr int kBatches = 200;
   constexpr double kSigma = 0.041, kBias = 0.584;
   double sum_b = 0, sum_b2 = 0, sum_s = 0, sum_s_raw = 0, sum_u = 0;
@@ -126,8 +126,8 @@ TEST(Calibration, MonteCarloBiasAndSigmaAreUnbiased) {
 
 TEST(Calibration, OutlierRemovalDropsHalfAPercentAndTheGrossErrors) {
   constexpr std::uint64_t kSeed = 55;
-  std::printf("Calibration outlier seed %llu\n", static_cast<unsigned long long>(kSeed));
-  std::mt19937_64 rng(kSeed);
+  uwb::test::print_seed(kSeed, "Calibration outlier");
+  uwb::Rng rng(kSeed);
   Batch b = simulate(rng, 4000, {0.6, 0}, 0.04, {1.0, 3.0});
   // 0.25 % gross errors on each side: +/- 2 m (multipath-like), which shift the mean.
   for (int k = 0; k < 10; ++k) {

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "seed.hpp"
 #include "uwb/core/check.hpp"
 
 namespace uwb::follow {
@@ -15,9 +16,7 @@ namespace {
 
 constexpr double kExact_m = 1e-9;  // noise-free recovery tolerance (STYLE.md habit 9)
 
-void print_seed(const char* what, std::uint64_t seed) {
-  std::printf("%s seed %llu\n", what, static_cast<unsigned long long>(seed));
-}
+void print_seed(const char* what, std::uint64_t seed) { uwb::test::print_seed(seed, what); }
 
 FixErrorScenario lls(FixErrorScenario s) {
   s.fix.method = LeaderMethod::kLinear;

@@ -7,8 +7,9 @@
 
 #include <cmath>
 #include <numbers>
-#include <random>
 
+#include "seed.hpp"
+#include "uwb/core/random.hpp"
 #include "uwb/follow/anchor_triangle.hpp"
 
 namespace uwb::follow {
@@ -27,14 +28,13 @@ struct World {
   Vec2 in_uav() const { return rot(uav.yaw_rad).transpose() * (leader - uav.p_m); }
 };
 
-void feed(Follower& f, const World& w, int repeats, double sigma = 0, std::mt19937_64* rng = nullptr) {
+void feed(Follower& f, const World& w, int repeats, double sigma = 0, uwb::Rng* rng = nullptr) {
   const Vec2 p = w.in_uav();
   const Vec3 tag(p.x(), p.y(), w.h);
-  std::normal_distribution<double> n(0, 1);
   for (int j = 0; j < repeats; ++j)
     for (std::size_t i = 0; i < f.anchors().size(); ++i) {
       const double r = (f.anchors()[i] - tag).norm();
-      f.add_range(static_cast<int>(i), r + (rng ? sigma * n(*rng) : 0));
+      f.add_range(static_cast<int>(i), r + (rng ? sigma * rng->normal() : 0));
     }
 }
 
@@ -151,8 +151,8 @@ TEST(Follower, WalkingLeaderGivesItsVelocityAndAPointBehindIt) {
 
 TEST(Follower, GateHoldsOutAFiveSigmaOutlier) {
   const std::uint64_t seed = 11;
-  std::printf("seed %llu\n", static_cast<unsigned long long>(seed));
-  std::mt19937_64 rng(seed);
+  uwb::test::print_seed(seed);
+  uwb::Rng rng(seed);
   FollowerOptions o;
   o.fix_cov_m2 = 0.01 * Mat2::Identity();
   Follower f(triangle(), {model::RangeModel{}}, o);

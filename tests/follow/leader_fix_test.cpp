@@ -7,9 +7,10 @@
 #include <cstdio>
 #include <limits>
 #include <numbers>
-#include <random>
 
+#include "seed.hpp"
 #include "uwb/core/check.hpp"
+#include "uwb/core/random.hpp"
 #include "uwb/follow/anchor_triangle.hpp"
 
 namespace uwb::follow {
@@ -131,9 +132,8 @@ TEST(LeaderFix, ConservativeProjectionMakesAnElevatedLeaderAppearCloser) {
 TEST(LeaderFix, NoisyNllsCovarianceMatchesSampleCovariance) {
   // Monte Carlo: b = 20 cm, m_i = 5, sigma = 41 mm (Table 3.1 a1), seed printed.
   constexpr std::uint64_t kSeed = 20240531;
-  std::printf("LeaderFix Monte Carlo seed %llu\n", static_cast<unsigned long long>(kSeed));
-  std::mt19937_64 rng(kSeed);
-  std::normal_distribution<double> noise(0.0, 0.041);
+  uwb::test::print_seed(kSeed, "LeaderFix Monte Carlo");
+  uwb::Rng rng(kSeed);
   const auto anchors = anchor_triangle(0.2);
   const Vec3 p(3.0, 0.5, 1.5);
   model::RangeModel m;
@@ -147,7 +147,7 @@ TEST(LeaderFix, NoisyNllsCovarianceMatchesSampleCovariance) {
   for (int t = 0; t < kTrials; ++t) {
     auto r = ranges_to(anchors, p, 5);
     for (auto& ri : r)
-      for (double& x : ri) x += noise(rng);
+      for (double& x : ri) x += rng.normal(0.0, 0.041);
     const LeaderFix f = locate_leader(anchors, r, std::span(&m, 1), opts);
     ASSERT_TRUE(usable(f.status));
     const Vec2 e = f.uav_p_leader_r() - p.head<2>();
@@ -169,8 +169,8 @@ TEST(LeaderFix, NllsIsMoreAccurateThanLlsAsInFig36) {
   // Thesis Fig. 3.6: with b = 20 cm and m_i = 5 the NLLS error is below the LLS error.
   // Table 3.1 sigmas, leaders on a ring of 3 m, h = 1.5 m; seed printed.
   constexpr std::uint64_t kSeed = 36;
-  std::printf("LLS vs NLLS seed %llu\n", static_cast<unsigned long long>(kSeed));
-  std::mt19937_64 rng(kSeed);
+  uwb::test::print_seed(kSeed, "LLS vs NLLS");
+  uwb::Rng rng(kSeed);
   const double sigmas[3] = {0.041, 0.048, 0.038};
   const auto anchors = anchor_triangle(kThesisBaseline_m);
   std::vector<model::RangeModel> models(3);
@@ -185,8 +185,7 @@ TEST(LeaderFix, NllsIsMoreAccurateThanLlsAsInFig36) {
     const Vec3 p(3.0 * std::cos(az), 3.0 * std::sin(az), 1.5);
     auto r = ranges_to(anchors, p, 5);
     for (std::size_t i = 0; i < 3; ++i) {
-      std::normal_distribution<double> eta(0.0, sigmas[i]);
-      for (double& x : r[i]) x += eta(rng);
+      for (double& x : r[i]) x += rng.normal(0.0, sigmas[i]);
     }
     err_lls += (locate_leader(anchors, r, models, lls).uav_p_leader - p).norm();
     err_nlls += (locate_leader(anchors, r, models, nlls).uav_p_leader - p).norm();

@@ -7,6 +7,7 @@
 
 #include <filesystem>
 
+#include "seed.hpp"
 #include "uwb/follow/calibration.hpp"
 #include "uwb/io/scenario.hpp"
 
@@ -30,7 +31,7 @@ FollowLoopOptions thesis_options() {
 
 TEST(FollowLoop, FollowsTheLeaderThroughSharpTurns) {
   const std::uint64_t seed = 3;
-  std::printf("seed %llu\n", static_cast<unsigned long long>(seed));
+  uwb::test::print_seed(seed);
   const FollowLoopResult r = run_follow_loop(shipped(seed, 60), thesis_options());
   const FollowLoopSummary s = summarize(r, 5.0);
   std::printf("steps %zu, tracking RMSE %.3f m (fixes %.3f), distance %.2f [%.2f, %.2f] m, "

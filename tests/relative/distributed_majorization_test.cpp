@@ -8,10 +8,10 @@
 
 #include <cmath>
 #include <limits>
-#include <random>
 
 #include "test_util.hpp"
 #include "uwb/core/check.hpp"
+#include "uwb/core/random.hpp"
 #include "uwb/relative/distributed_majorization.hpp"
 
 namespace uwb::relative {
@@ -22,7 +22,7 @@ using testing::random_points;
 using testing::ranges_of;
 
 // q = 6 UAVs, 3 moving and 3 hovering (the thesis's 3.3.3 set-up), w = 1 / sigma^2.
-SwarmProblem<2> make_problem(std::mt19937_64& rng, double sigma_m, double prior_error_m,
+SwarmProblem<2> make_problem(uwb::Rng& rng, double sigma_m, double prior_error_m,
                              Points<2>* truth_out) {
   const Points<2> truth = random_points<2>(6, 20.0, rng);
   SwarmProblem<2> pb;
@@ -33,9 +33,8 @@ SwarmProblem<2> make_problem(std::mt19937_64& rng, double sigma_m, double prior_
   pb.moving = {true, true, true, false, false, false};
   pb.gamma.resize(6);
   pb.gamma << 4, 4, 4, 100, 100, 100;
-  std::normal_distribution<double> g(0.0, prior_error_m);
   pb.prior = truth;
-  for (int i = 0; i < 3; ++i) pb.prior.col(i) += Vec2(g(rng), g(rng));
+  for (int i = 0; i < 3; ++i) pb.prior.col(i) += prior_error_m * rng.normal_vector<2>();
   *truth_out = truth;
   return pb;
 }
@@ -43,7 +42,7 @@ SwarmProblem<2> make_problem(std::mt19937_64& rng, double sigma_m, double prior_
 TEST(SwarmMajorization, AgentUsesOnlyItsOwnRow) {
   const std::uint64_t seed = 61;
   print_seed(seed);
-  std::mt19937_64 rng(seed);
+  uwb::Rng rng(seed);
   Points<2> truth;
   const SwarmProblem<2> pb = make_problem(rng, 0.1, 0.5, &truth);
   for (int i = 0; i < 3; ++i) {
@@ -64,7 +63,7 @@ TEST(SwarmMajorization, AgentUsesOnlyItsOwnRow) {
 TEST(SwarmMajorization, OneUpdateNeverIncreasesTheAgentsCost) {
   for (std::uint64_t seed = 62; seed < 72; ++seed) {
     print_seed(seed);
-    std::mt19937_64 rng(seed);
+    uwb::Rng rng(seed);
     Points<2> truth;
     const SwarmProblem<2> pb = make_problem(rng, 0.3, 2.0, &truth);
     Points<2> x = pb.prior;
@@ -80,7 +79,7 @@ TEST(SwarmMajorization, OneUpdateNeverIncreasesTheAgentsCost) {
 TEST(SwarmMajorization, NoiseFreeConvergesToTheTruth) {
   const std::uint64_t seed = 73;
   print_seed(seed);
-  std::mt19937_64 rng(seed);
+  uwb::Rng rng(seed);
   Points<2> truth;
   SwarmProblem<2> pb = make_problem(rng, 0.0, 0.5, &truth);
   pb.gamma.head(3).setZero();  // no pull towards the (wrong) prior
@@ -103,7 +102,7 @@ TEST(SwarmMajorization, NoiseFreeConvergesToTheTruth) {
 TEST(SwarmMajorization, DistributedEqualsCentralised) {
   for (std::uint64_t seed = 74; seed < 84; ++seed) {
     print_seed(seed);
-    std::mt19937_64 rng(seed);
+    uwb::Rng rng(seed);
     Points<2> truth;
     const SwarmProblem<2> pb = make_problem(rng, 0.1, 0.5, &truth);
     SwarmOptions o;
@@ -125,7 +124,7 @@ TEST(SwarmMajorization, ThesisStoppingRuleAndDefaults) {
   // rule as printed (cost below Delta) cannot be met with noise and runs to the limit.
   const std::uint64_t seed = 85;
   print_seed(seed);
-  std::mt19937_64 rng(seed);
+  uwb::Rng rng(seed);
   Points<2> truth;
   const SwarmProblem<2> pb = make_problem(rng, 0.1, 0.5, &truth);
   const SwarmResult<2> r = swarm_distributed<2>(pb);
@@ -145,7 +144,7 @@ TEST(SwarmMajorization, ThesisStoppingRuleAndDefaults) {
 TEST(SwarmMajorization, MissingLinksStillConverge) {
   const std::uint64_t seed = 86;
   print_seed(seed);
-  std::mt19937_64 rng(seed);
+  uwb::Rng rng(seed);
   Points<2> truth;
   SwarmProblem<2> pb = make_problem(rng, 0.1, 0.5, &truth);
   pb.weight(0, 1) = pb.weight(1, 0) = 0;
@@ -161,7 +160,7 @@ TEST(SwarmMajorization, MissingLinksStillConverge) {
 }
 
 TEST(SwarmMajorization, InvalidAndUnderLinked) {
-  std::mt19937_64 rng(87);
+  uwb::Rng rng(87);
   print_seed(87);
   Points<2> truth;
   SwarmProblem<2> pb = make_problem(rng, 0.1, 0.5, &truth);

@@ -8,10 +8,10 @@
 
 #include <cmath>
 #include <limits>
-#include <random>
 
 #include "test_util.hpp"
 #include "uwb/core/check.hpp"
+#include "uwb/core/random.hpp"
 #include "uwb/relative/classical_mds.hpp"
 #include "uwb/relative/rigidity.hpp"
 #include "uwb/relative/smacof.hpp"
@@ -26,14 +26,13 @@ using testing::rms_up_to_isometry;
 
 // Drops links at random with probability p, keeping each node at >= 3 links and the graph
 // connected (re-drawn until so).
-MatX random_link_mask(int n, double p, std::mt19937_64& rng) {
-  std::bernoulli_distribution drop(p);
+MatX random_link_mask(int n, double p, uwb::Rng& rng) {
   for (;;) {
     MatX w = MatX::Ones(n, n);
     w.diagonal().setZero();
     for (int j = 0; j < n; ++j)
       for (int i = 0; i < j; ++i)
-        if (drop(rng)) w(i, j) = w(j, i) = 0;
+        if (rng.bernoulli(p)) w(i, j) = w(j, i) = 0;
     if (links_connected(w, n) && underdetermined_nodes<2>(w, n).empty()) return w;
   }
 }
@@ -41,7 +40,7 @@ MatX random_link_mask(int n, double p, std::mt19937_64& rng) {
 TEST(ClassicalMds, NoiseFreeMapRecoveredUpToIsometry2D) {
   for (std::uint64_t seed : {1u, 2u, 3u}) {
     print_seed(seed);
-    std::mt19937_64 rng(seed);
+    uwb::Rng rng(seed);
     for (int n : {3, 6, 20, 100}) {
       const Points<2> truth = random_points<2>(n, 15.0, rng);
       const MatX r = ranges_of<2>(truth);
@@ -60,7 +59,7 @@ TEST(ClassicalMds, NoiseFreeMapRecoveredUpToIsometry2D) {
 TEST(ClassicalMds, NoiseFreeMapRecoveredUpToIsometry3D) {
   const std::uint64_t seed = 4;
   print_seed(seed);
-  std::mt19937_64 rng(seed);
+  uwb::Rng rng(seed);
   const Points<3> truth = random_points<3>(12, 10.0, rng);
   const MatX r = ranges_of<3>(truth);
   const Embedding<3> e = classical_mds<3>(r.cwiseProduct(r));
@@ -109,8 +108,7 @@ TEST(ClassicalMds, IncompleteNeedsAConnectedGraph) {
 TEST(Smacof, EqualsClassicalOnCompleteNoiseFreeMatrices) {
   const std::uint64_t seed = 5;
   print_seed(seed);
-  std::mt19937_64 rng(seed);
-  std::normal_distribution<double> g(0.0, 0.3);
+  uwb::Rng rng(seed);
   for (int n : {6, 30}) {
     const Points<2> truth = random_points<2>(n, 15.0, rng);
     const MatX r = ranges_of<2>(truth);
@@ -120,7 +118,7 @@ TEST(Smacof, EqualsClassicalOnCompleteNoiseFreeMatrices) {
     EXPECT_LT((sm.points - cl.points).cwiseAbs().maxCoeff(), 1e-9);
     // From a start 0.3 m off, SMACOF walks back to the classical map (up to the isometry).
     Points<2> start = cl.points;
-    for (Eigen::Index k = 0; k < start.size(); ++k) start(k) += g(rng);
+    for (Eigen::Index k = 0; k < start.size(); ++k) start(k) += rng.normal(0.0, 0.3);
     SmacofOptions o;
     o.max_iterations = 20000;
     const Embedding<2> back = smacof<2>(r, MatX(), o, &start);
@@ -133,7 +131,7 @@ TEST(Smacof, EqualsClassicalOnCompleteNoiseFreeMatrices) {
 TEST(Smacof, MissingLinksNoiseFreeRecovered) {
   for (std::uint64_t seed : {6u, 7u, 8u}) {
     print_seed(seed);
-    std::mt19937_64 rng(seed);
+    uwb::Rng rng(seed);
     for (int n : {8, 40}) {
       const Points<2> truth = random_points<2>(n, 15.0, rng);
       MatX r = ranges_of<2>(truth);
@@ -155,7 +153,7 @@ TEST(Smacof, MissingLinksNoiseFreeRecovered) {
 TEST(Smacof, StressNeverIncreases) {
   const std::uint64_t seed = 9;
   print_seed(seed);
-  std::mt19937_64 rng(seed);
+  uwb::Rng rng(seed);
   const Points<2> truth = random_points<2>(25, 15.0, rng);
   const MatX r = testing::with_noise(ranges_of<2>(truth), 0.2, rng);
   const MatX w = random_link_mask(25, 0.3, rng);
@@ -174,7 +172,7 @@ TEST(Smacof, StressNeverIncreases) {
 TEST(Smacof, UniformWeightsTakeTheSamePathAsNoWeights) {
   const std::uint64_t seed = 10;
   print_seed(seed);
-  std::mt19937_64 rng(seed);
+  uwb::Rng rng(seed);
   const Points<2> truth = random_points<2>(15, 15.0, rng);
   const MatX r = testing::with_noise(ranges_of<2>(truth), 0.1, rng);
   MatX w = MatX::Constant(15, 15, 2.0);  // uniform weights: the (V + 11^T/n)^{-1} path
@@ -192,7 +190,7 @@ TEST(Smacof, UniformWeightsTakeTheSamePathAsNoWeights) {
 TEST(Smacof, NoisyStressBelowClassical) {
   const std::uint64_t seed = 11;
   print_seed(seed);
-  std::mt19937_64 rng(seed);
+  uwb::Rng rng(seed);
   const Points<2> truth = random_points<2>(30, 15.0, rng);
   const MatX r = testing::with_noise(ranges_of<2>(truth), 0.1, rng);
   const Embedding<2> cl = classical_mds<2>(r.cwiseProduct(r));
@@ -204,7 +202,7 @@ TEST(Smacof, NoisyStressBelowClassical) {
 }
 
 TEST(Smacof, UnderLinkedNodeAndInvalidInput) {
-  std::mt19937_64 rng(12);
+  uwb::Rng rng(12);
   print_seed(12);
   const Points<2> truth = random_points<2>(7, 15.0, rng);
   MatX r = ranges_of<2>(truth);
@@ -247,7 +245,7 @@ TEST(Rigidity, FoldableGraphsAreReportedNotMapped) {
   for (auto [i, j] : second) link(i, j);
   EXPECT_TRUE(underdetermined_nodes<2>(w, n).empty());
   EXPECT_FALSE(globally_rigid<2>(w, n));
-  std::mt19937_64 rng(13);
+  uwb::Rng rng(13);
   print_seed(13);
   const Points<2> truth = random_points<2>(n, 15.0, rng);
   EXPECT_EQ(smacof<2>(ranges_of<2>(truth), w).status, SolveStatus::kTooFewMeasurements);

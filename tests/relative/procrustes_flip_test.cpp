@@ -8,12 +8,12 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
-#include <random>
 
 #include <Eigen/Geometry>
 
 #include "test_util.hpp"
 #include "uwb/core/check.hpp"
+#include "uwb/core/random.hpp"
 #include "uwb/relative/flip.hpp"
 #include "uwb/relative/procrustes.hpp"
 
@@ -32,12 +32,11 @@ Mat2 rot2(double a) {
 TEST(Procrustes, RecoversAKnownRigidMotion2D) {
   const std::uint64_t seed = 21;
   print_seed(seed);
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> ang(-std::numbers::pi, std::numbers::pi);
+  uwb::Rng rng(seed);
   for (int trial = 0; trial < 20; ++trial) {
     const Points<2> src = random_points<2>(2 + trial, 10.0, rng);
-    const Mat2 r = rot2(ang(rng));
-    const Vec2 t(ang(rng) * 3, ang(rng) * 3);
+    const Mat2 r = rot2(rng.uniform(-std::numbers::pi, std::numbers::pi));
+    const Vec2 t = 3 * rng.uniform_vector<2>(-std::numbers::pi, std::numbers::pi);
     const Points<2> dst = (r * src).colwise() + t;
     const Alignment<2> a = align_procrustes<2>(src, dst);
     ASSERT_EQ(a.status, SolveStatus::kOk);
@@ -51,13 +50,13 @@ TEST(Procrustes, RecoversAKnownRigidMotion2D) {
 TEST(Procrustes, RecoversAKnownRigidMotion3D) {
   const std::uint64_t seed = 22;
   print_seed(seed);
-  std::mt19937_64 rng(seed);
-  std::normal_distribution<double> g(0.0, 1.0);
+  uwb::Rng rng(seed);
   for (int trial = 0; trial < 20; ++trial) {
     const Points<3> src = random_points<3>(3 + trial, 10.0, rng);
-    const Eigen::Quaterniond q(g(rng), g(rng), g(rng), g(rng));
+    const Eigen::Vector4d qv = rng.normal_vector<4>();
+    const Eigen::Quaterniond q(qv(0), qv(1), qv(2), qv(3));
     const Mat3 r = q.normalized().toRotationMatrix();
-    const Vec3 t(5 * g(rng), 5 * g(rng), 5 * g(rng));
+    const Vec3 t = 5 * rng.normal_vector<3>();
     const Points<3> dst = (r * src).colwise() + t;
     const Alignment<3> a = align_procrustes<3>(src, dst);
     ASSERT_EQ(a.status, SolveStatus::kOk);
@@ -69,7 +68,7 @@ TEST(Procrustes, RecoversAKnownRigidMotion3D) {
 TEST(Procrustes, ReflectionOnlyWhenAllowed) {
   const std::uint64_t seed = 23;
   print_seed(seed);
-  std::mt19937_64 rng(seed);
+  uwb::Rng rng(seed);
   const Points<2> src = random_points<2>(6, 10.0, rng);
   Mat2 s;
   s << -1, 0, 0, 1;  // S of (2.9)
@@ -90,7 +89,7 @@ TEST(Procrustes, ReflectionOnlyWhenAllowed) {
 TEST(Procrustes, ZeroWeightDropsAnOutlier) {
   const std::uint64_t seed = 24;
   print_seed(seed);
-  std::mt19937_64 rng(seed);
+  uwb::Rng rng(seed);
   const Points<2> src = random_points<2>(6, 10.0, rng);
   const Mat2 r = rot2(-1.2);
   Points<2> dst = (r * src).colwise() + Vec2(3, 4);

@@ -4,24 +4,22 @@
 
 #include <cstdint>
 #include <cstdio>
-#include <random>
 
+#include "seed.hpp"
+#include "uwb/core/random.hpp"
 #include "uwb/relative/embedding.hpp"
 #include "uwb/relative/procrustes.hpp"
 
 namespace uwb::relative::testing {
 
-inline void print_seed(std::uint64_t seed) {
-  std::printf("[ seed     ] %llu\n", static_cast<unsigned long long>(seed));
-}
+using uwb::test::print_seed;
 
 /// n points uniform in a side x side square (cube in 3-D).
 template <int D>
-Points<D> random_points(int n, double side, std::mt19937_64& rng) {
-  std::uniform_real_distribution<double> u(0.0, side);
+Points<D> random_points(int n, double side, uwb::Rng& rng) {
   Points<D> p(D, n);
   for (int i = 0; i < n; ++i)
-    for (int k = 0; k < D; ++k) p(k, i) = u(rng);
+    for (int k = 0; k < D; ++k) p(k, i) = rng.uniform(0.0, side);
   return p;
 }
 
@@ -35,11 +33,10 @@ MatX ranges_of(const Points<D>& p) {
 }
 
 /// Symmetric Gaussian noise on the off-diagonal entries.
-inline MatX with_noise(const MatX& r, double sigma, std::mt19937_64& rng) {
-  std::normal_distribution<double> g(0.0, sigma);
+inline MatX with_noise(const MatX& r, double sigma, uwb::Rng& rng) {
   MatX out = r;
   for (Eigen::Index j = 0; j < r.cols(); ++j)
-    for (Eigen::Index i = 0; i < j; ++i) out(i, j) = out(j, i) = r(i, j) + g(rng);
+    for (Eigen::Index i = 0; i < j; ++i) out(i, j) = out(j, i) = r(i, j) + rng.normal(0.0, sigma);
   return out;
 }
 

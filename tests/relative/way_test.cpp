@@ -9,11 +9,11 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
-#include <random>
 #include <vector>
 
 #include "test_util.hpp"
 #include "uwb/core/check.hpp"
+#include "uwb/core/random.hpp"
 #include "uwb/relative/way.hpp"
 
 namespace uwb::relative {
@@ -45,13 +45,12 @@ struct Scenario {
 };
 
 Scenario make_scenario(int n_static, const std::vector<double>& turns_rad, double step_m,
-                       std::mt19937_64& rng) {
+                       uwb::Rng& rng) {
   Scenario sc;
   sc.statics = random_points<2>(n_static, 15.0, rng);
-  std::uniform_real_distribution<double> u(5.0, 10.0), a(-std::numbers::pi, std::numbers::pi);
-  sc.heading0 = a(rng);
+  sc.heading0 = rng.uniform(-std::numbers::pi, std::numbers::pi);
   double h = sc.heading0;
-  sc.path.push_back(Vec2(u(rng), u(rng)));
+  sc.path.push_back(rng.uniform_vector<2>(5.0, 10.0));
   sc.path.push_back(sc.path.back() + step_m * Vec2(std::cos(h), std::sin(h)));
   for (double t : turns_rad) {
     h += t;
@@ -88,7 +87,7 @@ TEST(Way, NoiseFreeLeftAndRightTurnsRecoverTheMapAndThePath) {
   for (std::uint64_t seed = 31; seed < 51; ++seed) {
     print_seed(seed);
     for (double turn : {0.9, -0.9}) {
-      std::mt19937_64 rng(seed);
+      uwb::Rng rng(seed);
       const Scenario sc = make_scenario(5, {turn, -0.4, 1.3}, 1.0, rng);
       Way way(6);
       const WayEpoch e0 = way.push(input_of(sc, 0, Turn::kUnknown));
@@ -125,7 +124,7 @@ TEST(Way, NoiseFreeLeftAndRightTurnsRecoverTheMapAndThePath) {
 TEST(Way, WrongTurnSignGivesTheMirrorMap) {
   const std::uint64_t seed = 52;
   print_seed(seed);
-  std::mt19937_64 rng(seed);
+  uwb::Rng rng(seed);
   const Scenario sc = make_scenario(5, {0.8}, 1.0, rng);
   Way way(6);
   way.push(input_of(sc, 0, Turn::kUnknown));
@@ -141,7 +140,7 @@ TEST(Way, WrongTurnSignGivesTheMirrorMap) {
 TEST(Way, StraightWalkOrUnknownTurnNeverResolves) {
   const std::uint64_t seed = 53;
   print_seed(seed);
-  std::mt19937_64 rng(seed);
+  uwb::Rng rng(seed);
   const Scenario straight = make_scenario(5, {0.0, 0.0, 0.0}, 1.0, rng);
   const Scenario turning = make_scenario(5, {1.0, 1.0, 1.0}, 1.0, rng);
   Way a(6), b(6);
@@ -177,7 +176,7 @@ TEST(Way, CollinearNodesAreDegenerate) {
 TEST(Way, FailedNodesAndMissingLinks) {
   const std::uint64_t seed = 54;
   print_seed(seed);
-  std::mt19937_64 rng(seed);
+  uwb::Rng rng(seed);
   const Scenario sc = make_scenario(7, {0.7, -0.5, 0.6, 0.9}, 1.0, rng);
   WayOptions o;
   o.smacof.max_iterations = 20000;  // SMACOF converges linearly: exactness takes iterations
@@ -215,7 +214,7 @@ TEST(Way, FailedNodesAndMissingLinks) {
 TEST(Way, UnderLinkedNodeIsDroppedNotGuessed) {
   const std::uint64_t seed = 55;
   print_seed(seed);
-  std::mt19937_64 rng(seed);
+  uwb::Rng rng(seed);
   const Scenario sc = make_scenario(6, {0.7}, 1.0, rng);
   Way way(7);
   for (int k = 0; k < 3; ++k) {
@@ -236,7 +235,7 @@ TEST(Way, UnderLinkedNodeIsDroppedNotGuessed) {
 TEST(Way, Node0FailureSkipsTheEpochAndTheTurnAcrossIt) {
   const std::uint64_t seed = 56;
   print_seed(seed);
-  std::mt19937_64 rng(seed);
+  uwb::Rng rng(seed);
   const Scenario sc = make_scenario(5, {0.8, 0.8, 0.8, 0.8}, 1.0, rng);
   Way way(6);
   way.push(input_of(sc, 0, Turn::kUnknown));
@@ -263,7 +262,7 @@ TEST(Way, Node0FailureSkipsTheEpochAndTheTurnAcrossIt) {
 TEST(Way, TooFewNodesAndInvalidValues) {
   const std::uint64_t seed = 57;
   print_seed(seed);
-  std::mt19937_64 rng(seed);
+  uwb::Rng rng(seed);
   const Scenario sc = make_scenario(4, {0.8}, 1.0, rng);
   Way way(5);
   WayInput in = input_of(sc, 0, Turn::kUnknown);
@@ -286,7 +285,7 @@ TEST(Way, TooFewNodesAndInvalidValues) {
 TEST(Way, ManyNodes) {
   const std::uint64_t seed = 58;
   print_seed(seed);
-  std::mt19937_64 rng(seed);
+  uwb::Rng rng(seed);
   const Scenario sc = make_scenario(39, {-1.1, 0.3}, 1.5, rng);
   Way way(40);
   for (int k = 0; k < 4; ++k) {
@@ -302,7 +301,7 @@ TEST(Way, NoisyRangesStayNearTheTruth) {
   // sigma 0.1 m, the thesis's experimental figure; steps of 1.5 m and a 60 degree turn.
   const std::uint64_t seed = 59;
   print_seed(seed);
-  std::mt19937_64 rng(seed);
+  uwb::Rng rng(seed);
   const Scenario sc = make_scenario(5, {1.05, -0.6}, 1.5, rng);
   Way way(6);
   WayEpoch e;
@@ -322,7 +321,7 @@ TEST(Way, MonteCarloShapeErrorAndFlipRate) {
   // sigma per axis, as Table 2.2's 72-88 mm at 100 mm; a wrong flip is rare.
   const std::uint64_t seed = 60;
   print_seed(seed);
-  std::mt19937_64 rng(seed);
+  uwb::Rng rng(seed);
   const double sigma = 0.1;
   int ok = 0, wrong_flip = 0;
   double sum2 = 0, frame2 = 0;

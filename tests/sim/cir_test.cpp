@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include "seed.hpp"
 #include "messages.hpp"
 
 #include <cmath>
@@ -285,7 +286,7 @@ TEST(Cir, DeterministicForASeed) {
 // standard errors of the mean (5 sigma / sqrt(N)).
 TEST(Cir, NoiseStdMatchesSigma) {
   const std::uint64_t seed = 20240917;
-  std::printf("seed %llu\n", static_cast<unsigned long long>(seed));
+  uwb::test::print_seed(seed);
   CirParams p;
   p.noise_sigma = 50;
   const Vec3 tx(0.5, 0.5, 1.2), rx(3.0, 2.5, 1.8);

@@ -6,9 +6,9 @@
 #include <gtest/gtest.h>
 
 #include "messages.hpp"
+#include "uwb/core/random.hpp"
 
 #include <cmath>
-#include <random>
 #include <string>
 #include <vector>
 
@@ -99,10 +99,10 @@ TEST(Clock, SignedTickDiffIsTheWrappedIntervalAtBothWidths) {
     EXPECT_EQ(signed_tick_diff(half, 0, bits), -half);         // half a wrap counts as behind
     EXPECT_EQ(signed_tick_diff(0, half, bits), -half);
     EXPECT_EQ(signed_tick_diff(mod + 7, 7, bits), 0);          // only the low bits count
-    std::mt19937_64 rng(kSeed);
-    std::uniform_int_distribution<std::int64_t> stamp(-4 * mod, 4 * mod);
+    uwb::Rng rng(kSeed);
     for (int i = 0; i < 10000; ++i) {
-      const std::int64_t a = stamp(rng), b = stamp(rng);
+      const std::int64_t a = rng.uniform_int(-4 * mod, 4 * mod);
+      const std::int64_t b = rng.uniform_int(-4 * mod, 4 * mod);
       ASSERT_EQ(signed_tick_diff(a, b, bits), reference(a, b)) << a << " - " << b;
     }
   }

@@ -10,10 +10,11 @@
 #include <cmath>
 #include <cstdint>
 #include <numbers>
-#include <random>
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "uwb/core/random.hpp"
 
 namespace uwb::sim {
 namespace {
@@ -256,10 +257,9 @@ TEST(Figure8, InsideItsRectangleReachesItAndIsPeriodic) {
   EXPECT_LT((f->at(period / 2).p - c).norm(), 1e-9);
   const std::uint64_t seed = 7;
   SCOPED_TRACE("seed " + std::to_string(seed));
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> u(0, 100);
+  uwb::Rng rng(seed);
   for (int i = 0; i < 50; ++i) {
-    const double t = u(rng);
+    const double t = rng.uniform(0, 100);
     const Pose a = f->at(t), b = f->at(t + 3 * period);
     EXPECT_LT((a.p - b.p).norm(), 1e-9);
     EXPECT_LT((a.v - b.v).norm(), 1e-9);
@@ -305,14 +305,13 @@ TEST(AllTrajectories, DerivativesMatchCentralDifferences) {
   SCOPED_TRACE("seed " + std::to_string(seed) + ", trajectories seed " +
                std::to_string(kRandomSeed));
   RecordProperty("seed", std::to_string(seed));
-  std::mt19937_64 rng(seed);
+  uwb::Rng rng(seed);
   constexpr int kSamples = 400;
   for (const Case& c : all_cases()) {
     SCOPED_TRACE(c.name);
-    std::uniform_real_distribution<double> u(2 * kH, c.t_max);
     int checked = 0;
     for (int i = 0; i < kSamples; ++i) {
-      const double t = u(rng);
+      const double t = rng.uniform(2 * kH, c.t_max);
       if (skip(c, t)) continue;
       ++checked;
       const Pose pm = c.traj->at(t - kH), p0 = c.traj->at(t), pp = c.traj->at(t + kH);
@@ -332,12 +331,11 @@ TEST(AllTrajectories, DerivativesMatchCentralDifferences) {
 TEST(AllTrajectories, PureFunctionsOfTimeAndNegativeTimeIsZero) {
   const std::uint64_t seed = 5;
   SCOPED_TRACE("seed " + std::to_string(seed));
-  std::mt19937_64 rng(seed);
+  uwb::Rng rng(seed);
   for (const Case& c : all_cases()) {
     SCOPED_TRACE(c.name);
-    std::uniform_real_distribution<double> u(0, c.t_max);
     std::vector<double> ts(100);
-    for (double& t : ts) t = u(rng);
+    for (double& t : ts) t = rng.uniform(0, c.t_max);
     std::vector<Vec3> fwd;
     for (double t : ts) fwd.push_back(c.traj->at(t).p);
     for (std::size_t i = ts.size(); i-- > 0;) EXPECT_EQ(c.traj->at(ts[i]).p, fwd[i]);
@@ -349,14 +347,13 @@ TEST(AllTrajectories, PureFunctionsOfTimeAndNegativeTimeIsZero) {
 TEST(AllTrajectories, YawFollowsTheMotion) {
   const std::uint64_t seed = 11;
   SCOPED_TRACE("seed " + std::to_string(seed));
-  std::mt19937_64 rng(seed);
+  uwb::Rng rng(seed);
   for (const Case& c : all_cases()) {
     if (!c.yaw_along_motion) continue;
     SCOPED_TRACE(c.name);
-    std::uniform_real_distribution<double> u(0, c.t_max);
     int moving = 0;
     for (int i = 0; i < 300; ++i) {
-      const Pose p = c.traj->at(u(rng));
+      const Pose p = c.traj->at(rng.uniform(0, c.t_max));
       if (std::hypot(p.v.x(), p.v.y()) < 1e-3) continue;
       ++moving;
       EXPECT_NEAR(wrap(p.yaw_rad - std::atan2(p.v.y(), p.v.x())), 0.0, kExact);

@@ -6,20 +6,23 @@
 
 #include <cmath>
 #include <cstdio>
-#include <random>
 
 #include <Eigen/LU>
 
+#include "seed.hpp"
+#include "uwb/core/random.hpp"
 #include "uwb/solve/dop.hpp"
 #include "uwb/solve/tdoa.hpp"
 
 namespace uwb::solve {
 namespace {
 
-std::vector<Vec3> random_anchors(std::mt19937& rng, int n) {
-  std::uniform_real_distribution<double> u(0, 10), z(0, 3);
+std::vector<Vec3> random_anchors(uwb::Rng& rng, int n) {
   std::vector<Vec3> a;
-  for (int i = 0; i < n; ++i) a.emplace_back(u(rng), u(rng), z(rng));
+  for (int i = 0; i < n; ++i) {
+    const double x = rng.uniform(0, 10), y = rng.uniform(0, 10), z = rng.uniform(0, 3);
+    a.emplace_back(x, y, z);
+  }
   return a;
 }
 
@@ -55,8 +58,8 @@ std::vector<Options> modes() {
 
 TEST(RangeCrlb, EqualSigmaIsSigmaSquaredQ) {
   const unsigned seed = 515;
-  std::printf("seed %u\n", seed);
-  std::mt19937 rng(seed);
+  uwb::test::print_seed(seed);
+  uwb::Rng rng(seed);
   for (const Options& o : modes())
     for (int t = 0; t < 20; ++t) {
       const auto a = random_anchors(rng, 5);
@@ -77,12 +80,11 @@ TEST(RangeCrlb, EqualSigmaIsSigmaSquaredQ) {
 
 TEST(RangeCrlb, PerAnchorSigmaIsInverseFisher) {
   const unsigned seed = 516;
-  std::printf("seed %u\n", seed);
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> us(0.05, 0.5);
+  uwb::test::print_seed(seed);
+  uwb::Rng rng(seed);
   const auto a = random_anchors(rng, 6);
   std::vector<double> s(6);
-  for (double& v : s) v = us(rng);
+  for (double& v : s) v = rng.uniform(0.05, 0.5);
   const Vec3 p(2, 3, 1);
   const MatX P = unit_rows(a, p, Options{});
   MatX F = MatX::Zero(3, 3);
@@ -103,16 +105,16 @@ TEST(RangeCrlb, PerAnchorSigmaIsInverseFisher) {
 // reference, a chain without a common anchor, and the redundant set of all pairs.
 TEST(TdoaCrlb, EqualsPseudorangeWithUnknownClock) {
   const unsigned seed = 517;
-  std::printf("seed %u\n", seed);
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> us(0.05, 0.5), out(-15, 25);
+  uwb::test::print_seed(seed);
+  uwb::Rng rng(seed);
   for (const Options& o : modes())
     for (int t = 0; t < 20; ++t) {
       TdoaProblem pb;
       pb.anchors = random_anchors(rng, 6);
       pb.anchor_sigma_m.resize(6);
-      for (double& v : pb.anchor_sigma_m) v = us(rng);
-      const Vec3 p(out(rng), out(rng), o.known_height_m.value_or(1.5));
+      for (double& v : pb.anchor_sigma_m) v = rng.uniform(0.05, 0.5);
+      const double x = rng.uniform(-15, 25), y = rng.uniform(-15, 25);
+      const Vec3 p(x, y, o.known_height_m.value_or(1.5));
       const MatX ref = pseudorange_crlb(pb.anchors, pb.anchor_sigma_m, p, o);
       for (int kind = 0; kind < 4; ++kind) {
         pb.pairs.clear();
@@ -168,7 +170,7 @@ struct McCase {
 // standard error of a variance from 4000 samples is sqrt(2/4000) = 2.2 %.
 TEST(TdoaMonteCarlo, NllsAttainsCrlb) {
   const unsigned seed = 20240612;
-  std::printf("seed %u\n", seed);
+  uwb::test::print_seed(seed);
   const std::vector<Vec3> anchors = {Vec3(0, 0, 0.3), Vec3(10, 0, 2.9), Vec3(10, 10, 0.4),
                                      Vec3(0, 10, 2.7), Vec3(5, -1, 1.6), Vec3(-1, 6, 2.2)};
   Options o3, oh, o2;
@@ -181,8 +183,7 @@ TEST(TdoaMonteCarlo, NllsAttainsCrlb) {
                                      {"planar outside", o2, Vec3(18, 14, 0), 0}};
   constexpr int kTrials = 4000;
   constexpr double kSigma_m = 0.1;
-  std::mt19937 rng(seed);
-  std::normal_distribution<double> n01(0, 1);
+  uwb::Rng rng(seed);
   for (const McCase& c : cases) {
     TdoaProblem pb;
     pb.anchors = anchors;
@@ -205,7 +206,7 @@ TEST(TdoaMonteCarlo, NllsAttainsCrlb) {
     long iterations = 0;
     std::vector<double> toa(na);
     for (int t = 0; t < kTrials; ++t) {
-      for (int i = 0; i < na; ++i) toa[i] = dist(i) + kSigma_m * n01(rng);
+      for (int i = 0; i < na; ++i) toa[i] = dist(i) + kSigma_m * rng.normal();
       for (auto& pr : pb.pairs) pr.ddiff_m = toa[pr.b] - toa[pr.a];
       const Result r = solve_tdoa(pb, c.opts);
       iterations += r.iterations;

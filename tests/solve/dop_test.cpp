@@ -5,7 +5,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <random>
+
+#include "seed.hpp"
+#include "uwb/core/random.hpp"
 
 namespace uwb::solve {
 namespace {
@@ -92,13 +94,12 @@ TEST(TdoaDop, ClosedFormWithClockColumn) {
 // Off-centre the clock unknown costs precision: TDoA PDOP >= ranging PDOP.
 TEST(TdoaDop, NeverBetterThanRanging) {
   const unsigned seed = 20240611;
-  std::printf("seed %u\n", seed);
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> u(-10, 10);
+  uwb::test::print_seed(seed);
+  uwb::Rng rng(seed);
   for (int t = 0; t < 100; ++t) {
     std::vector<Vec3> a;
-    for (int i = 0; i < 6; ++i) a.emplace_back(u(rng), u(rng), u(rng));
-    const Vec3 p(u(rng), u(rng), u(rng));
+    for (int i = 0; i < 6; ++i) a.push_back(rng.uniform_vector<3>(-10, 10));
+    const Vec3 p = rng.uniform_vector<3>(-10, 10);
     const Dop r = range_dop(a, p), td = tdoa_dop(a, p);
     ASSERT_EQ(r.status, SolveStatus::kOk);
     ASSERT_EQ(td.status, SolveStatus::kOk);

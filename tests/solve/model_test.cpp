@@ -4,9 +4,10 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
-#include <random>
 #include <vector>
 
+#include "seed.hpp"
+#include "uwb/core/random.hpp"
 #include "uwb/model/range_model.hpp"
 #include "uwb/solve/problem.hpp"
 
@@ -29,12 +30,13 @@ Eigen::Matrix<double, 1, 3> numeric_jacobian(const Model& m, const Vec3& p) {
 
 TEST(RangeModelJacobian, TwrAndTdoaAgainstCentralDifferences) {
   const std::uint64_t seed = 99;
-  std::printf("[ seed     ] %llu\n", static_cast<unsigned long long>(seed));
+  uwb::test::print_seed(seed);
   RecordProperty("seed", std::to_string(seed));
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> u(-10, 10);
+  uwb::Rng rng(seed);
   for (int t = 0; t < 200; ++t) {
-    const Vec3 a(u(rng), u(rng), u(rng)), b(u(rng), u(rng), u(rng)), p(u(rng), u(rng), u(rng));
+    const Vec3 a = rng.uniform_vector<3>(-10, 10);
+    const Vec3 b = rng.uniform_vector<3>(-10, 10);
+    const Vec3 p = rng.uniform_vector<3>(-10, 10);
     Eigen::Matrix<double, 1, 3> J;
     const TwrRange twr{a};
     EXPECT_NEAR(twr.predict(p, &J), (p - a).norm(), 1e-12);

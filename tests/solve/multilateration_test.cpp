@@ -7,10 +7,11 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
-#include <random>
 #include <vector>
 
+#include "seed.hpp"
 #include "uwb/core/check.hpp"
+#include "uwb/core/random.hpp"
 #include "uwb/solve/dop.hpp"
 #include "uwb/solve/multilateration.hpp"
 
@@ -254,20 +255,19 @@ Mat3 crlb(const std::vector<Vec3>& anchors, const Vec3& p, double sigma) {
 
 TEST(MultilaterationMonteCarlo, NllsCovarianceMatchesCrlb) {
   const std::uint64_t seed = 20260314;
-  std::printf("[ seed     ] %llu\n", static_cast<unsigned long long>(seed));
+  uwb::test::print_seed(seed);
   RecordProperty("seed", std::to_string(seed));
-  std::mt19937_64 rng(seed);
+  uwb::Rng rng(seed);
   const double sigma = 0.1;
   const std::vector<Vec3> a = {{0, 0, 0}, {6, 0, 3}, {6, 6, 0}, {0, 6, 3}, {3, -1, 1.5}};
   const Vec3 truth(3, 3, 1.5);
   const Mat3 C = crlb(a, truth, sigma);
-  std::normal_distribution<double> n01(0, 1);
   const int trials = 4000;
   Mat3 S_gn = Mat3::Zero(), S_lin = Mat3::Zero(), S_wls = Mat3::Zero();
   Mat3 cov_lin = Mat3::Zero(), cov_wls = Mat3::Zero();
   for (int t = 0; t < trials; ++t) {
     auto obs = ranges(a, truth, sigma);
-    for (auto& o : obs) o.range_m += sigma * n01(rng);
+    for (auto& o : obs) o.range_m += sigma * rng.normal();
     const Result g = solve_gauss_newton(obs, {});
     const Result l = solve_linear(obs, {});
     const Result w = solve_wls(obs, {});
@@ -304,10 +304,9 @@ TEST(MultilaterationMonteCarlo, CommonBiasHurtsLinearMoreThanNlls) {
   // add up, NLLS absorbs the common bias worse; measured noise-free at (12, 2): LLS 0.18 m,
   // NLLS 0.26 m.)
   const std::uint64_t seed = 7;
-  std::printf("[ seed     ] %llu\n", static_cast<unsigned long long>(seed));
+  uwb::test::print_seed(seed);
   RecordProperty("seed", std::to_string(seed));
-  std::mt19937_64 rng(seed);
-  std::normal_distribution<double> n01(0, 1);
+  uwb::Rng rng(seed);
   const std::vector<Vec3> a = {{0, 0, 0}, {10, 0, 0}, {10, 10, 0}, {0, 10, 0}};
   Options o;
   o.dim = 2;
@@ -316,7 +315,7 @@ TEST(MultilaterationMonteCarlo, CommonBiasHurtsLinearMoreThanNlls) {
   const int trials = 2000;
   for (int t = 0; t < trials; ++t) {
     auto obs = ranges(a, truth, 0.1, {}, true);
-    for (auto& r : obs) r.range_m += 0.2 + 0.1 * n01(rng);
+    for (auto& r : obs) r.range_m += 0.2 + 0.1 * rng.normal();
     e_lin += (solve_linear(obs, o).p_world - truth).squaredNorm() / trials;
     e_nlls += (solve_gauss_newton(obs, o).p_world - truth).squaredNorm() / trials;
   }

@@ -6,11 +6,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <random>
 #include <utility>
 #include <vector>
 
 #include "uwb/core/constants.hpp"
+#include "uwb/core/random.hpp"
 
 namespace uwb::sync {
 namespace {
@@ -28,11 +28,13 @@ struct Clocks {
   }
   std::int64_t remote(double t_s) const { return wrap(t_s / kDwTick_s); }
   std::int64_t local(double t_s) const { return wrap(offset_ticks + rate * t_s / kDwTick_s); }
-  /// The stamps of an event at t_s, each with its own jitter (remote unwrapped, from 0).
-  template <class Rng, class Dist>
-  std::pair<std::int64_t, std::int64_t> jittered(double t_s, Rng& rng, Dist& jitter) const {
-    const auto r = static_cast<std::int64_t>(std::llround(t_s / kDwTick_s + jitter(rng)));
-    return {r, local(t_s) + std::llround(jitter(rng))};
+  /// The stamps of an event at t_s, each with its own jitter of `jitter_ticks` sd (remote
+  /// unwrapped, from 0).
+  std::pair<std::int64_t, std::int64_t> jittered(double t_s, uwb::Rng& rng,
+                                                 double jitter_ticks) const {
+    const auto r =
+        static_cast<std::int64_t>(std::llround(t_s / kDwTick_s + jitter_ticks * rng.normal()));
+    return {r, local(t_s) + std::llround(jitter_ticks * rng.normal())};
   }
 };
 
@@ -56,11 +58,12 @@ TEST(ClockTracker, RecoversRateAndMapsStampsThroughWraps) {
   }
 }
 
+constexpr double kJitter_ticks = 0.45e-9 / kDwTick_s;  // the DW1000's 0.45 ns stamp jitter
+
 TEST(ClockTracker, WindowAveragesJitter) {
   const std::uint64_t seed = 11;
   SCOPED_TRACE("seed " + std::to_string(seed));
-  std::mt19937_64 rng(seed);
-  std::normal_distribution<double> jitter(0, 0.45e-9 / kDwTick_s);
+  uwb::Rng rng(seed);
   Clocks c;
   ClockTracker two(ClockTrackerOptions{.window_s = 0});
   ClockTracker wide(ClockTrackerOptions{.window_s = 1.0});
@@ -68,7 +71,7 @@ TEST(ClockTracker, WindowAveragesJitter) {
   int n = 0;
   for (int k = 0; k < 3000; ++k) {
     const double t = 0.018 * k;
-    const auto [r, l] = c.jittered(t, rng, jitter);
+    const auto [r, l] = c.jittered(t, rng, kJitter_ticks);
     two.add(r, l);
     wide.add(r, l);
     if (k > 100) {
@@ -90,8 +93,7 @@ TEST(ClockTracker, WindowAveragesJitter) {
 TEST(ClockTracker, AWindowBeyondTheInlineRingGrowsAndCopiesAndMovesGoOnTheSame) {
   const std::uint64_t seed = 5;
   SCOPED_TRACE("seed " + std::to_string(seed));
-  std::mt19937_64 rng(seed);
-  std::normal_distribution<double> jitter(0, 0.45e-9 / kDwTick_s);
+  uwb::Rng rng(seed);
   Clocks c;
   const ClockTrackerOptions opts{.window_s = 4.0};
   ClockTracker tr(opts);
@@ -99,7 +101,7 @@ TEST(ClockTracker, AWindowBeyondTheInlineRingGrowsAndCopiesAndMovesGoOnTheSame) 
   ClockTracker inline_copy(opts), heap_copy(opts), inline_moved(opts), heap_moved(opts);
   for (int k = 0; k < 400; ++k) {
     const double t = 0.018 * k;
-    const auto [r, l] = c.jittered(t, rng, jitter);
+    const auto [r, l] = c.jittered(t, rng, kJitter_ticks);
     pairs.emplace_back(r, l);
     ASSERT_TRUE(tr.add(r, l));
     if (k == 30) {  // 31 pairs: inline

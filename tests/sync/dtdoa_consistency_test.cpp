@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "seed.hpp"
 #include "sim_records.hpp"
 #include "uwb/core/status.hpp"
 #include "uwb/io/scenario.hpp"
@@ -25,7 +26,7 @@
 namespace uwb::sync {
 namespace {
 
-void print_mc_seed(std::uint64_t seed) { std::printf("[ seed     ] %llu\n", static_cast<unsigned long long>(seed)); }
+void print_mc_seed(std::uint64_t seed) { uwb::test::print_seed(seed); }
 
 // The thesis lab's anchors (scenarios/lab-2.5.yaml) with static tags on a grid over the room
 // (inside the anchors' footprint and near its edges), channel and jitter as in the demo.

@@ -12,7 +12,9 @@
 #include <random>
 #include <vector>
 
+#include "seed.hpp"
 #include "uwb/core/constants.hpp"
+#include "uwb/core/random.hpp"
 #include "uwb/sync/clock_tracker.hpp"
 
 namespace {
@@ -93,16 +95,16 @@ TEST(DtdoaUncertainty, PropagationIsAboveCrlbAndNearTwoSigmaSquared) {
 TEST(DtdoaUncertainty, ThesisGammaSignAgainstMonteCarlo) {
   // (2.35) and (2.37) on their own estimator: stamps of two master messages Delta apart.
   const std::uint64_t seed = 20251;
-  std::printf("seed %llu\n", static_cast<unsigned long long>(seed));
-  std::mt19937_64 rng(seed);
-  std::normal_distribution<double> n01;
+  uwb::test::print_seed(seed);
+  uwb::Rng rng(seed);
   ThesisUncertaintyParams p = params(0.45e-9);
   p.sigma_eta_anchor_s = 0.3e-9;  // different sigmas so the sign of each term shows
   const double delta = p.sync_interval_s, tau = 2.5 * delta, s = 0.45e-9, si = 0.3e-9;
   const int n = 200000;
   double sb = 0, sg = 0;
   for (int i = 0; i < n; ++i) {
-    const double m1 = s * n01(rng), m2 = s * n01(rng), a1 = si * n01(rng), a2 = si * n01(rng);
+    const double m1 = s * rng.normal(), m2 = s * rng.normal();
+    const double a1 = si * rng.normal(), a2 = si * rng.normal();
     // true rate 1, offset 0: v* = (delta + a2 - a1) / (delta + m2 - m1)
     const double beta = (delta + a2 - a1) / (delta + m2 - m1) - 1;
     // o* = tau^i*(t_bar) - v* tau^m*(t_bar) with tau^m(t_bar) = -tau (the conversion origin
@@ -127,8 +129,8 @@ struct SynthClock {
   double o, r, sigma;
   double local(double t) const { return o + r * t; }
   double true_of(double l) const { return (l - o) / r; }
-  std::int64_t stamp(double t, std::mt19937_64& g, std::normal_distribution<double>& n01) const {
-    const double x = (local(t) + sigma * n01(g)) * kDwTickFrequency_hz;
+  std::int64_t stamp(double t, uwb::Rng& g) const {
+    const double x = (local(t) + sigma * g.normal()) * kDwTickFrequency_hz;
     return static_cast<std::int64_t>(std::floor(x)) & ((std::int64_t{1} << 40) - 1);
   }
 };
@@ -143,10 +145,8 @@ std::int64_t diff40(std::int64_t a, std::int64_t b) {
 
 TEST(DtdoaUncertainty, PropagationMatchesMonteCarloOfThePipelineArithmetic) {
   const std::uint64_t seed = 4242;
-  std::printf("seed %llu\n", static_cast<unsigned long long>(seed));
-  std::mt19937_64 rng(seed);
-  std::normal_distribution<double> n01;
-  std::uniform_real_distribution<double> u01(0, 1);
+  uwb::test::print_seed(seed);
+  uwb::Rng rng(seed);
   const DtdoaEstimatorSpec sp = spec(0.45e-9);
   const int n_anchor = 5, trials = 3000;
   const int cycles = static_cast<int>(sp.anchor_window_s / sp.cycle_s) + 4;
@@ -155,11 +155,14 @@ TEST(DtdoaUncertainty, PropagationMatchesMonteCarloOfThePipelineArithmetic) {
   const double rho_tm = 7.9, rho_ta[] = {3.1, 4.2, 5.0, 6.7, 5.5};
   std::vector<double> sum(n_anchor, 0), sum2(n_anchor, 0);
   for (int trial = 0; trial < trials; ++trial) {
-    const auto ppm = [&] { return 1 + 20e-6 * (u01(rng) - 0.5); };
-    const SynthClock master{0.1 + u01(rng), ppm(), sp.sigma_master_s};
-    const SynthClock tag{0.1 + u01(rng), ppm(), sp.sigma_tag_s};
+    const auto ppm = [&] { return 1 + 20e-6 * (rng.uniform() - 0.5); };
+    const SynthClock master{0.1 + rng.uniform(), ppm(), sp.sigma_master_s};
+    const SynthClock tag{0.1 + rng.uniform(), ppm(), sp.sigma_tag_s};
     std::vector<SynthClock> anchor;
-    for (int a = 0; a < n_anchor; ++a) anchor.push_back({0.1 + u01(rng), ppm(), sp.sigma_anchor_s});
+    for (int a = 0; a < n_anchor; ++a) {
+      const double offset_s = 0.1 + rng.uniform();
+      anchor.push_back({offset_s, ppm(), sp.sigma_anchor_s});
+    }
     uwb::sync::ClockTrackerOptions copt;
     copt.window_s = sp.anchor_window_s;
     uwb::sync::ClockTracker tag_ck(copt);
@@ -170,15 +173,15 @@ TEST(DtdoaUncertainty, PropagationMatchesMonteCarloOfThePipelineArithmetic) {
       double t_m[2];
       for (int j = 0; j < 2; ++j) {
         t_m[j] = master.true_of(l1 + j * sp.pair_gap_s);
-        X[j] = master.stamp(t_m[j], rng, n01);
-        M[j] = tag.stamp(t_m[j] + rho_tm / kSpeedOfLight_mps, rng, n01);
+        X[j] = master.stamp(t_m[j], rng);
+        M[j] = tag.stamp(t_m[j] + rho_tm / kSpeedOfLight_mps, rng);
         tag_ck.add(X[j], M[j]);
       }
       for (int a = 0; a < n_anchor; ++a) {
         const SynthClock& ac = anchor[static_cast<std::size_t>(a)];
         const double tof = rho_ma[a] / kSpeedOfLight_mps;
         std::int64_t A[2];
-        for (int j = 0; j < 2; ++j) A[j] = ac.stamp(t_m[j] + tof, rng, n01);
+        for (int j = 0; j < 2; ++j) A[j] = ac.stamp(t_m[j] + tof, rng);
         for (int j = 0; j < 2; ++j) anchor_ck[static_cast<std::size_t>(a)].add(X[j], A[j]);
         if (c != cycles - 1) continue;
         // The pipeline's difference for this anchor (src/sync/dtdoa.cpp, close()).
@@ -186,8 +189,8 @@ TEST(DtdoaUncertainty, PropagationMatchesMonteCarloOfThePipelineArithmetic) {
         double d = 0;
         for (int j = 0; j < 2; ++j) {
           const double t_a = ac.true_of(l_a + j * sp.pair_gap_s);
-          const std::int64_t U = ac.stamp(t_a, rng, n01);
-          const std::int64_t W = tag.stamp(t_a + rho_ta[a] / kSpeedOfLight_mps, rng, n01);
+          const std::int64_t U = ac.stamp(t_a, rng);
+          const std::int64_t W = tag.stamp(t_a + rho_ta[a] / kSpeedOfLight_mps, rng);
           const double d_rx = static_cast<double>(diff40(W, M[j])) / tag_ck.rate();
           const double g = anchor_ck[static_cast<std::size_t>(a)].remote_since(X[j], U) +
                            rho_ma[a] / kSpeedOfLight_mps / kDwTick_s;

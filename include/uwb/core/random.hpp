@@ -10,7 +10,9 @@
 
 #include <Eigen/Core>
 #include <cmath>
+#include <algorithm>
 #include <cstdint>
+#include <limits>
 #include <numbers>
 #include <random>
 
@@ -49,7 +51,38 @@ class Rng {
   /// N(mean, sd^2).
   double normal(double mean, double sd) { return mean + sd * normal(); }
 
-  /// A vector of independent standard normals.
+  /// Uniform integer on [lo, hi] (inclusive), without modulo bias: draws above the largest
+  /// multiple of the span are redrawn.
+  std::int64_t uniform_int(std::int64_t lo, std::int64_t hi) {
+    const std::uint64_t span = static_cast<std::uint64_t>(hi) - static_cast<std::uint64_t>(lo) + 1;
+    if (span == 0) return static_cast<std::int64_t>(eng_());  // the whole 64-bit range
+    const std::uint64_t limit = std::numeric_limits<std::uint64_t>::max() -
+                                std::numeric_limits<std::uint64_t>::max() % span;
+    std::uint64_t x = eng_();
+    while (x >= limit) x = eng_();
+    return static_cast<std::int64_t>(static_cast<std::uint64_t>(lo) + x % span);
+  }
+  /// True with probability p.
+  bool bernoulli(double p) { return uniform() < p; }
+  /// Shuffles [first, last) by Fisher-Yates with uniform_int (std::shuffle's order is left to
+  /// each standard library).
+  template <class It>
+  void shuffle(It first, It last) {
+    const auto n = static_cast<std::int64_t>(last - first);
+    for (std::int64_t i = n - 1; i > 0; --i) std::iter_swap(first + i, first + uniform_int(0, i));
+  }
+
+  /// A vector of independent uniforms on [lo, hi), drawn in index order.
+  template <int N>
+  Eigen::Matrix<double, N, 1> uniform_vector(double lo, double hi) {
+    Eigen::Matrix<double, N, 1> v;
+    for (int i = 0; i < N; ++i) v(i) = uniform(lo, hi);
+    return v;
+  }
+
+  /// A vector of independent standard normals, drawn in index order. (Draw into named values or
+  /// through these, not as several arguments of one call, whose order of evaluation C++ leaves
+  /// to the compiler.)
   template <int N>
   Eigen::Matrix<double, N, 1> normal_vector() {
     Eigen::Matrix<double, N, 1> v;
