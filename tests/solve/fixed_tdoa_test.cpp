@@ -17,6 +17,7 @@
 #include <utility>
 #include <vector>
 
+#include "uwb/core/random.hpp"
 #include "uwb/solve/tdoa.hpp"
 
 // Allocation counter. fixed_test.cpp in this binary already replaces the global operator new
@@ -133,10 +134,7 @@ TEST(FixedTdoa, AgreesWithGeneralPathOnRandomGeometries) {
   const unsigned seed = 20261215;
   std::printf("[ seed     ] %u\n", seed);
   RecordProperty("seed", std::to_string(seed));
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> in(-1.0, 11.0), z(0.3, 2.8), out(12.0, 40.0), ang(0, 6.283185307179586),
-      sig(0.05, 0.3);
-  std::normal_distribution<double> n01(0, 1);
+  uwb::Rng rng(seed);
   int cases = 0, iteration_mismatches = 0, ambiguous = 0;
   for (int t = 0; t < 300; ++t) {
     // Random layout of 4-8 anchors in a 10 m room at mixed heights (sometimes the lab).
@@ -144,22 +142,28 @@ TEST(FixedTdoa, AgreesWithGeneralPathOnRandomGeometries) {
     if (t % 3 != 0) {
       anchors.clear();
       const int na = 4 + t % 5;
-      for (int i = 0; i < na; ++i) anchors.emplace_back(in(rng), in(rng), z(rng));
+      for (int i = 0; i < na; ++i) {
+        const double x = rng.uniform(-1.0, 11.0), y = rng.uniform(-1.0, 11.0);
+        const double z = rng.uniform(0.3, 2.8);
+        anchors.emplace_back(x, y, z);
+      }
     }
     const int na = static_cast<int>(anchors.size());
-    Vec3 truth(in(rng), in(rng), z(rng));
+    const double tx = rng.uniform(-1.0, 11.0), ty = rng.uniform(-1.0, 11.0);
+    const double tz = rng.uniform(0.3, 2.8);
+    Vec3 truth(tx, ty, tz);
     const bool outside = t % 4 == 1;
     if (outside) {
-      const double a = ang(rng), r = out(rng);
+      const double a = rng.uniform(0, 6.283185307179586), r = rng.uniform(12.0, 40.0);
       truth.head<2>() = Vec2(5 + r * std::cos(a), 5 + r * std::sin(a));
     }
     const bool noisy = t % 2 == 0;
     const bool per_anchor = t % 5 < 2;
     std::vector<double> sigma(na, 0.1), noise;
     if (per_anchor)
-      for (double& s : sigma) s = sig(rng);
+      for (double& s : sigma) s = rng.uniform(0.05, 0.3);
     if (noisy)
-      for (int i = 0; i < na; ++i) noise.push_back(sigma[i] * n01(rng));
+      for (int i = 0; i < na; ++i) noise.push_back(sigma[i] * rng.normal());
     const int ref = t % 7 == 0 ? na - 1 : 0;
     const bool forward = t % 6 != 3;
     for (Mode m : {Mode::k3d, Mode::kPlanar, Mode::kKnownHeight}) {
@@ -263,11 +267,10 @@ TEST(FixedTdoa, DegenerateAndInvalidCasesHaveTheGeneralStatuses) {
 }
 
 TEST(FixedTdoa, DtdoaLoadEqualsProblemLoad) {
-  std::mt19937 rng(77);
-  std::normal_distribution<double> n01(0, 1);
+  uwb::Rng rng(77);
   for (Mode m : {Mode::k3d, Mode::kKnownHeight}) {
     std::vector<double> noise;
-    for (std::size_t i = 0; i < kLab.size(); ++i) noise.push_back(0.1 * n01(rng));
+    for (std::size_t i = 0; i < kLab.size(); ++i) noise.push_back(0.1 * rng.normal());
     const TdoaProblem pb = make(kLab, Vec3(6, 3, 1.2), m, 0, true, noise, std::vector<double>(kLab.size(), 0.1));
     std::vector<FixedTdoaObs> obs;
     for (const auto& p : pb.pairs) obs.push_back({kLab[p.b], p.ddiff_m, 0.1});
@@ -306,17 +309,16 @@ unsigned announced(unsigned seed) {
 struct WarmStarts {
   explicit WarmStarts(unsigned seed) : rng(seed) {}
   static constexpr double kToaSigma_m = 0.1, kStartSigma_m = 0.3;
-  std::mt19937 rng;
-  std::uniform_real_distribution<double> ux{0.5, 11.5}, uy{0.5, 8.5}, uz{0.8, 2.0};
-  std::normal_distribution<double> n01{0, 1};
+  uwb::Rng rng;
   Vec3 truth = Vec3::Zero();  ///< of the last problem
   /// The next problem and its start.
   std::pair<TdoaProblem, Vec3> next(Mode m) {
-    truth = Vec3(ux(rng), uy(rng), uz(rng));
+    const double x = rng.uniform(0.5, 11.5), y = rng.uniform(0.5, 8.5), z = rng.uniform(0.8, 2.0);
+    truth = Vec3(x, y, z);
     std::vector<double> noise;
-    for (std::size_t i = 0; i < kLab.size(); ++i) noise.push_back(kToaSigma_m * n01(rng));
+    for (std::size_t i = 0; i < kLab.size(); ++i) noise.push_back(kToaSigma_m * rng.normal());
     TdoaProblem pb = make(kLab, truth, m, 0, true, noise, std::vector<double>(kLab.size(), kToaSigma_m));
-    Vec3 start = expected(truth, m) + kStartSigma_m * Vec3(n01(rng), n01(rng), n01(rng));
+    Vec3 start = expected(truth, m) + kStartSigma_m * rng.normal_vector<3>();
     if (m == Mode::kKnownHeight) start.z() = kHeight_m;
     return {std::move(pb), start};
   }
@@ -481,7 +483,7 @@ TEST(FixedTdoa, ASolveFromTheLastLinearizationEndsWhereASolveFromItsPointEnds) {
         // Cycle 1, then cycle 2 of the same tag: the same truth, new noise.
         const auto [pb1, start] = warm.next(m);
         std::vector<double> noise;
-        for (std::size_t i = 0; i < kLab.size(); ++i) noise.push_back(WarmStarts::kToaSigma_m * warm.n01(warm.rng));
+        for (std::size_t i = 0; i < kLab.size(); ++i) noise.push_back(WarmStarts::kToaSigma_m * warm.rng.normal());
         const TdoaProblem pb2 = make(kLab, warm.truth, m, 0, true, noise,
                                      std::vector<double>(kLab.size(), WarmStarts::kToaSigma_m));
         typename Solver::Linearization lin;
@@ -521,11 +523,10 @@ TEST(FixedTdoa, ASolveFromTheLastLinearizationEndsWhereASolveFromItsPointEnds) {
 // other anchors (or another reference or height), or a step that raises the cost (here a model
 // turned around); and to the closed-form start when it is not valid.
 TEST(FixedTdoa, ALinearizationThatDoesNotApplyLeavesThePlainSolve) {
-  std::mt19937 rng(11);
+  uwb::Rng rng(11);
   std::printf("[ seed     ] 11\n");
-  std::normal_distribution<double> n01(0, 1);
   std::vector<double> noise;
-  for (std::size_t i = 0; i < kLab.size(); ++i) noise.push_back(0.1 * n01(rng));
+  for (std::size_t i = 0; i < kLab.size(); ++i) noise.push_back(0.1 * rng.normal());
   const std::vector<double> sigma(kLab.size(), 0.1);
   const Options o;
   FixedTdoa<3> s;
@@ -582,10 +583,9 @@ TEST(FixedTdoa, ZeroAllocationsPerSolve) {
 #ifndef UWB_COUNT_MALLOC
   GTEST_SKIP() << "malloc not interposable here";
 #else
-  std::mt19937 rng(5);
-  std::normal_distribution<double> n01(0, 1);
+  uwb::Rng rng(5);
   std::vector<double> noise;
-  for (std::size_t i = 0; i < kLab.size(); ++i) noise.push_back(0.1 * n01(rng));
+  for (std::size_t i = 0; i < kLab.size(); ++i) noise.push_back(0.1 * rng.normal());
   const std::vector<double> sigma(kLab.size(), 0.1);
   const TdoaProblem pb3 = make(kLab, Vec3(6, 3, 1.2), Mode::k3d, 0, true, noise, sigma);
   const TdoaProblem pb2 = make(kLab, Vec3(6, 3, 1.2), Mode::kKnownHeight, 0, false, noise, sigma);

@@ -7,9 +7,9 @@
 
 #include <cmath>
 #include <cstdio>
-#include <random>
 
 #include "uwb/core/check.hpp"
+#include "uwb/core/random.hpp"
 #include "uwb/solve/dop.hpp"
 #include "uwb/solve/robust.hpp"
 
@@ -85,16 +85,17 @@ TdoaProblem make_problem(const std::vector<Vec3>& anchors, const Vec3& truth, Pa
   return pb;
 }
 
-std::vector<Vec3> truths(std::mt19937& rng, bool outside, Mode m) {
-  std::uniform_real_distribution<double> in(1.0, 9.0), z(0.5, 2.5), out(10.0, 20.0), ang(0, 6.283185307179586);
+std::vector<Vec3> truths(uwb::Rng& rng, bool outside, Mode m) {
   std::vector<Vec3> t;
   for (int i = 0; i < 8; ++i) {
-    Vec3 p(in(rng), in(rng), z(rng));
+    const double px = rng.uniform(1.0, 9.0), py = rng.uniform(1.0, 9.0), pz = rng.uniform(0.5, 2.5);
+    Vec3 p(px, py, pz);
     if (outside) {  // 10-20 m out of the 10 m square, in a random direction from its centre
-      const double a = ang(rng), r = 5.0 * std::sqrt(2.0) + out(rng);
+      const double a = rng.uniform(0, 6.283185307179586);
+      const double r = 5.0 * std::sqrt(2.0) + rng.uniform(10.0, 20.0);
       p.head<2>() = Vec2(5 + r * std::cos(a), 5 + r * std::sin(a));
     }
-    if (m == Mode::k3d && outside) p.z() = z(rng);
+    if (m == Mode::k3d && outside) p.z() = rng.uniform(0.5, 2.5);
     t.push_back(p);
   }
   return t;
@@ -104,7 +105,7 @@ std::vector<Vec3> truths(std::mt19937& rng, bool outside, Mode m) {
 TEST(Tdoa, NoiseFreeTruthEverywhere) {
   const unsigned seed = 7031;
   std::printf("seed %u\n", seed);
-  std::mt19937 rng(seed);
+  uwb::Rng rng(seed);
   const auto anchors = room();
   for (Mode m : {Mode::k3d, Mode::kPlanar, Mode::kKnownHeight})
     for (Pairs k : {Pairs::kRef0, Pairs::kRefLast, Pairs::kChain, Pairs::kAll})
@@ -156,10 +157,10 @@ TEST(Tdoa, MinimalCaseRootConsistentWithData) {
   const std::vector<Vec3> tri = {Vec3(0, 0, 0), Vec3(10, 0, 0), Vec3(3, 9, 0)};
   const unsigned seed = 99;
   std::printf("seed %u\n", seed);
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> u(-5, 15);
+  uwb::Rng rng(seed);
   for (int i = 0; i < 50; ++i) {
-    const Vec3 t(u(rng), u(rng), 0);
+    const double tx = rng.uniform(-5, 15), ty = rng.uniform(-5, 15);
+    const Vec3 t(tx, ty, 0);
     const TdoaProblem pb = make_problem(tri, t, Pairs::kRef0, Mode::kPlanar);
     const Result r = solve_tdoa(pb, options(Mode::kPlanar));
     if (r.status == SolveStatus::kDegenerateGeometry) continue;  // on a singular hyperbola branch
@@ -280,14 +281,13 @@ TEST(Tdoa, DegenerateAndInvalidCasesReturnTheirStatus) {
 TEST(TdoaRobust, RejectsOutlierAnchor) {
   const unsigned seed = 4242;
   std::printf("seed %u\n", seed);
-  std::mt19937 rng(seed);
-  std::normal_distribution<double> n01(0, 1);
+  uwb::Rng rng(seed);
   std::vector<Vec3> anchors = room();
   anchors.emplace_back(-1, 5, 2.0);
   anchors.emplace_back(11, 5, 0.8);
   const double sigma = 0.05;
   std::vector<double> noise(anchors.size());
-  for (double& v : noise) v = sigma * n01(rng);
+  for (double& v : noise) v = sigma * rng.normal();
   noise[3] += 2.0;
   const Vec3 t(4, 6, 1.3);
   TdoaProblem pb = make_problem(anchors, t, Pairs::kRef0, Mode::k3d, noise);

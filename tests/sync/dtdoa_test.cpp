@@ -14,9 +14,9 @@
 #include <cstdio>
 #include <limits>
 #include <map>
-#include <random>
 #include <tuple>
 
+#include "uwb/core/random.hpp"
 #include "uwb/io/scenario.hpp"
 #include "uwb/sim/simulator.hpp"
 #include "uwb/sync/dtdoa_uncertainty.hpp"
@@ -515,13 +515,13 @@ TEST(Dtdoa, EngineRoutesEveryArrivalOrderAlike) {
     return rx ? rx->tx + "/" + std::to_string(rx->seq) : std::string();
   };
   std::vector<Record> shuffled = recs, reversed = recs;
-  std::mt19937_64 rng(seed);
+  uwb::Rng rng(seed);
   bool flip = false;
   for (std::size_t i = 0; i < recs.size();) {  // one broadcast: same sender and seq
     std::size_t j = i + 1;
     while (j < recs.size() && !key(recs[i]).empty() && key(recs[j]) == key(recs[i])) ++j;
     const auto b = static_cast<std::ptrdiff_t>(i), e = static_cast<std::ptrdiff_t>(j);
-    std::shuffle(shuffled.begin() + b, shuffled.begin() + e, rng);
+    rng.shuffle(shuffled.begin() + b, shuffled.begin() + e);
     if (j > i + 1 && (flip = !flip)) std::reverse(reversed.begin() + b, reversed.begin() + e);
     i = j;
   }
@@ -629,7 +629,8 @@ TEST(Dtdoa, AWarmStartInTheWrongBasinIsRetriedFromTheClosedForm) {
     for (int i = 0; i < 40; ++i) {
       sim::Device d = s.devices[static_cast<std::size_t>(s.find_device("P1"))];
       d.id = std::string("Q").append(std::to_string(i));
-      d.trajectory = sim::make_static(Vec3(rng.uniform(1, 11), rng.uniform(1, 8), rng.uniform(0.8, 2)));
+      const double x = rng.uniform(1, 11), y = rng.uniform(1, 8), z = rng.uniform(0.8, 2);
+      d.trajectory = sim::make_static(Vec3(x, y, z));
       s.devices.push_back(d);
     }
     const Score sc = run(s, simulate(s));
