@@ -1,5 +1,5 @@
-// Google Benchmark kernels of uwb::solve: LLS, WLS, GN, LM, robust and TDoA in 2-D and 3-D with
-// 4, 6 and 8 anchors. Problems are drawn once per benchmark (seed 7) and cycled, so the
+// Google Benchmark kernels of uwb::solve: LLS, WLS, GN (span API and fixed-size), LM, robust and
+// TDoA in 2-D and 3-D with 4, 6 and 8 anchors. Problems are drawn once per benchmark (seed 7) and cycled, so the
 // timings include the variety of real geometry. Run: make bench, or build/bench/uwb_bench.
 #include <benchmark/benchmark.h>
 
@@ -90,6 +90,32 @@ void BM_TdoaLinear(benchmark::State& s) {
   run(s, [](const Problems& p, std::size_t k, const auto& o) { return uwb::solve::solve_tdoa_linear(p.tdoa[k], o).p_world; });
 }
 
+// The fixed-size path (FixedMultilateration<Dim>): load (with its linear start) and Gauss-Newton,
+// on the same problems as BM_GaussNewton's span API. (Was the unit test
+// FixedMultilateration.TimingPrinted, which only timed.)
+template <int Dim>
+void fixed_gn(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const Problems p = make(n, Dim);
+  uwb::solve::Options o;
+  o.dim = Dim;
+  uwb::solve::FixedMultilateration<Dim> solver;
+  std::size_t k = 0;
+  for (auto _ : state) {
+    solver.load(p.ranges[k++ % kProblems], o);
+    auto r = solver.gauss_newton();
+    benchmark::DoNotOptimize(r);
+  }
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations()));
+}
+void BM_FixedGaussNewton(benchmark::State& s) {
+  if (s.range(1) == 2) {
+    fixed_gn<2>(s);
+  } else {
+    fixed_gn<3>(s);
+  }
+}
+
 void Args(benchmark::internal::Benchmark* b) {
   for (int dim : {2, 3})
     for (int n : {4, 6, 8}) b->Args({n, dim});
@@ -99,6 +125,7 @@ void Args(benchmark::internal::Benchmark* b) {
 BENCHMARK(BM_Linear)->Apply(Args);
 BENCHMARK(BM_Wls)->Apply(Args);
 BENCHMARK(BM_GaussNewton)->Apply(Args);
+BENCHMARK(BM_FixedGaussNewton)->Apply(Args);
 BENCHMARK(BM_LevenbergMarquardt)->Apply(Args);
 BENCHMARK(BM_Robust)->Apply(Args);
 BENCHMARK(BM_TdoaLinear)->Apply(Args);

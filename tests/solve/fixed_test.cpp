@@ -1,16 +1,16 @@
 // Fixed-capacity multilateration: equals the span-based API (which dispatches to it), allocates
 // nothing per solve (global operator new counted), the heap-storage instantiation used above
-// kFixedCapacity gives the same answers, and a rough per-solve time is printed.
+// kFixedCapacity gives the same answers. (Its speed: BM_FixedGaussNewton, bench/solve_bench.cpp.)
 #include <gtest/gtest.h>
 
 #include <atomic>
-#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <new>
-#include <random>
 #include <vector>
 
+#include "seed.hpp"
+#include "uwb/core/random.hpp"
 #include "uwb/solve/fixed_multilateration.hpp"
 #include "uwb/solve/multilateration.hpp"
 #include "uwb/solve/robust.hpp"
@@ -40,11 +40,10 @@ namespace {
 const std::vector<Vec3> kSix = {{0, 0, 0.2}, {8, 0, 2.8}, {8, 6, 0.3},
                                 {0, 6, 2.6}, {4, -1, 1.5}, {4, 7, 2.9}};
 
-std::vector<RangeObs> noisy(const std::vector<Vec3>& a, const Vec3& p, std::mt19937_64& rng,
+std::vector<RangeObs> noisy(const std::vector<Vec3>& a, const Vec3& p, uwb::Rng& rng,
                             double sigma = 0.1) {
-  std::normal_distribution<double> n01(0, 1);
   std::vector<RangeObs> obs;
-  for (const Vec3& x : a) obs.push_back({x, (p - x).norm() + sigma * n01(rng), sigma});
+  for (const Vec3& x : a) obs.push_back({x, (p - x).norm() + sigma * rng.normal(), sigma});
   return obs;
 }
 
@@ -73,12 +72,12 @@ TEST(FixedMultilateration, NoiseFreeExact3DAnd2D) {
 
 TEST(FixedMultilateration, EqualsDynamicPathAndHeapInstantiation) {
   const std::uint64_t seed = 31337;
-  std::printf("[ seed     ] %llu\n", static_cast<unsigned long long>(seed));
+  uwb::test::print_seed(seed);
   RecordProperty("seed", std::to_string(seed));
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> u(-2, 10);
+  uwb::Rng rng(seed);
   for (int t = 0; t < 100; ++t) {
-    const Vec3 truth(u(rng), u(rng), u(rng) / 3);
+    Vec3 truth = rng.uniform_vector<3>(-2, 10);
+    truth.z() /= 3;
     const auto obs = noisy(kSix, truth, rng);
     FixedMultilateration<3> s;
     FixedMultilateration<3, Eigen::Dynamic> h;
@@ -113,7 +112,7 @@ TEST(FixedMultilateration, EqualsDynamicPathAndHeapInstantiation) {
 }
 
 TEST(FixedMultilateration, ZeroAllocationsPerSolve) {
-  std::mt19937_64 rng(5);
+  uwb::Rng rng(5);
   const auto obs = noisy(kSix, Vec3(3, 2, 1), rng);
   Options o;
   FixedMultilateration<3> s;
@@ -139,31 +138,6 @@ TEST(FixedMultilateration, ZeroAllocationsPerSolve) {
   const Result r = solve_gauss_newton(obs, o);
   EXPECT_LE(g_news.load() - b2, 2);
   EXPECT_EQ(r.status, SolveStatus::kOk);
-}
-
-TEST(FixedMultilateration, TimingPrinted) {
-  // Not a benchmark (bench/ has those); prints a rough figure so regressions are visible.
-  std::mt19937_64 rng(11);
-  std::vector<std::vector<RangeObs>> sets;
-  for (int i = 0; i < 256; ++i) sets.push_back(noisy(kSix, Vec3(3, 2, 1), rng));
-  FixedMultilateration<3> s;
-  const int reps = 20000;
-  double sink = 0;
-  const auto t0 = std::chrono::steady_clock::now();
-  for (int k = 0; k < reps; ++k) {
-    s.load(sets[static_cast<std::size_t>(k & 255)], {});
-    sink += s.gauss_newton().p.x();
-  }
-  const auto t1 = std::chrono::steady_clock::now();
-  for (int k = 0; k < reps; ++k)
-    sink += solve_gauss_newton(sets[static_cast<std::size_t>(k & 255)], {}).p_world.x();
-  const auto t2 = std::chrono::steady_clock::now();
-  const double us_fixed = std::chrono::duration<double, std::micro>(t1 - t0).count() / reps;
-  const double us_span = std::chrono::duration<double, std::micro>(t2 - t1).count() / reps;
-  std::printf("[ timing   ] 3-D GN, 6 anchors, incl. load + linear init: fixed %.3f us, "
-              "span API %.3f us per solve\n", us_fixed, us_span);
-  RecordProperty("us_per_gn_solve_fixed", std::to_string(us_fixed));
-  EXPECT_TRUE(std::isfinite(sink));
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "seed.hpp"
 #include "uwb/core/check.hpp"
 #include "uwb/swarm/figure8.hpp"
 #include "uwb/swarm/ground_fix.hpp"
@@ -180,11 +181,20 @@ TEST(GroundFix, BadInputIsAStatus) {
   EXPECT_EQ(locate_ground(u, VecX::Zero(6), o).status, SolveStatus::kInvalidInput);
 }
 
-TEST(GroundFix, DtdoaSigmaIsPositiveAndSmall) {
-  const double s = dtdoa_toa_sigma_m(sync::DtdoaEstimatorSpec{}, 5);
-  std::printf("DTDoA model toa sigma: %.4f m\n", s);
-  EXPECT_GT(s, 0.001);
-  EXPECT_LT(s, 1.0);
+// The per-UAV arrival sigma of the default DTDoA spec (0.45 ns stamps, the default protocol),
+// five slots: sqrt(mean_k var_k / 2) of sync::dtdoa_difference_variance_m2 (ground_fix.hpp), and
+// the figure docs/swarm.md and `uwbkit swarm` print, 0.1352 m. The reference value 0.135161 m was
+// measured once; 1e-6 m is far below what a change of the spec's defaults or of the variance
+// model moves it by (0.46 ns on every clock instead of 0.45: 0.138165 m, 3 mm more) and far
+// above rounding.
+TEST(GroundFix, DtdoaSigmaOfTheDefaultSpecIsItsReferenceValue) {
+  const sync::DtdoaEstimatorSpec spec{};
+  const double s = dtdoa_toa_sigma_m(spec, 5);
+  std::printf("DTDoA model toa sigma: %.6f m\n", s);
+  double mean_var = 0;
+  for (int k = 1; k <= 5; ++k) mean_var += sync::dtdoa_difference_variance_m2(spec, k) / 5;
+  EXPECT_NEAR(s, std::sqrt(mean_var / 2), 1e-12);
+  EXPECT_NEAR(s, 0.135161, 1e-6);
 }
 
 // ---- missions and Monte Carlo ---------------------------------------------------------------
@@ -217,7 +227,7 @@ TEST(Mission, WayStartMapsTheSwarmFromRangesOnly) {
 
   // With ranging noise the WAY start is as good as its one turn: seeded, sigma 0.1 m.
   const std::uint64_t seed = 17;
-  std::printf("seed %llu\n", static_cast<unsigned long long>(seed));
+  uwb::test::print_seed(seed);
   o.range_sigma_m = 0.1;
   double worst = 0;
   for (std::uint64_t k = 0; k < 20; ++k) {
@@ -246,7 +256,7 @@ TEST(MonteCarlo, InfraErrorZeroNoiseIsExactAndBiasShifts) {
 
 TEST(MonteCarlo, DeterministicPerSeedAndIndependentOfChunks) {
   const std::uint64_t seed = 20261216;
-  std::printf("seed %llu\n", static_cast<unsigned long long>(seed));
+  uwb::test::print_seed(seed);
   InfraErrorScenario a;
   a.sigma_eta_m = 0.3;
   const auto all = run_infra_error_trials(a, seed, 0, 20);
@@ -267,7 +277,7 @@ TEST(MonteCarlo, DeterministicPerSeedAndIndependentOfChunks) {
 
 TEST(MonteCarlo, InfraErrorSpreadGrowsWithSigma) {
   const std::uint64_t seed = 11;
-  std::printf("seed %llu\n", static_cast<unsigned long long>(seed));
+  uwb::test::print_seed(seed);
   InfraErrorScenario sc;
   double prev = 0;
   for (double s : {0.1, 0.3, 0.7}) {
