@@ -10,6 +10,7 @@
 
 #include "command.hpp"
 #include "common.hpp"
+#include "share.hpp"
 #include "study.hpp"
 #include "uwb/io/scenario.hpp"
 #include "uwb/sim/dtdoa_study.hpp"
@@ -27,7 +28,7 @@ struct DtdoaStudyArgs {
 };
 
 Scenario lab_scenario() {
-  return uwb::io::read_scenario(std::string(UWB_SOURCE_DIR) + "/scenarios/lab-2.5.yaml");
+  return uwb::io::read_scenario(shipped_file("scenarios/lab-2.5.yaml").string());
 }
 
 // One progress line per simulated run, labelled as the library names the run.
