@@ -134,6 +134,10 @@ struct RunArgs {
   double q = hy::kWalkingAccelDensity_m2ps3;
   double gate_probability = uwb::filter::GateOptions{}.probability;
   int adaptive_window = uwb::filter::RangeTrackOptions{}.adaptive_window;
+  double consider_anchor_sigma = uwb::filter::RangeTrackOptions{}.consider_anchor_sigma_m;
+  double consider_anchor_tau = uwb::filter::RangeTrackOptions{}.consider_anchor_tau_s;
+  double consider_common_sigma = uwb::filter::RangeTrackOptions{}.consider_common_sigma_m;
+  double consider_common_tau = uwb::filter::RangeTrackOptions{}.consider_common_tau_s;
   bool check_nees = false;
   std::string solver = "gn", channel = "los", out, errors;
   int dim = 2;
@@ -231,6 +235,10 @@ int run_run(RunArgs a) {
   ro.start_window_s = a.window;
   ro.kalman.gate.probability = a.gate_probability;
   ro.adaptive_window = a.adaptive_window;
+  ro.consider_anchor_sigma_m = a.consider_anchor_sigma;
+  ro.consider_anchor_tau_s = a.consider_anchor_tau;
+  ro.consider_common_sigma_m = a.consider_common_sigma;
+  ro.consider_common_tau_s = a.consider_common_tau;
   if (ekf)
     if (std::string e = ro.validate(); !e.empty()) throw std::invalid_argument(e);
 
@@ -244,7 +252,7 @@ int run_run(RunArgs a) {
   if (!a.errors.empty()) {
     errors.open(a.errors);
     if (!errors) throw std::invalid_argument("--errors: cannot write " + a.errors);
-    errors << "case,t,x,y,truth_x,truth_y,err_2d_m,pdop\n";
+    errors << "case,t,x,y,truth_x,truth_y,err_2d_m,pdop,cov_xx,cov_xy,cov_yy\n";
   }
   std::ofstream out;
   if (!a.out.empty()) {
@@ -320,9 +328,11 @@ int run_run(RunArgs a) {
     if (errors) {
       for (std::size_t k = 0; k < s.err.t.size(); ++k) {
         const auto& p = in[s.err.index[k]];
+        const uwb::Mat3 cv = uwb::unpack_cov(p.cov);
         errors << case_name(dir) << ',' << std::setprecision(15) << p.t << ',' << p.x << ','
                << p.y << ',' << s.err.truth[k].x() << ',' << s.err.truth[k].y() << ','
-               << s.err.err_2d_m[k] << ',' << p.pdop.value_or(NAN) << '\n';
+               << s.err.err_2d_m[k] << ',' << p.pdop.value_or(NAN) << ',' << cv(0, 0) << ','
+               << cv(0, 1) << ',' << cv(1, 1) << '\n';
       }
     }
     if (out)
@@ -485,6 +495,18 @@ const Command kHanyang{
                     "ekf: estimate each anchor's range variance from its last ~N accepted "
                     "innovations (covariance matching); 0 keeps --range-sigma fixed")
           ->capture_default_str();
+      r->add_option("--bias-sigma", run->consider_anchor_sigma,
+                    "ekf: sd of each anchor's slowly varying range bias, a consider state (0: off) [m]")
+          ->capture_default_str();
+      r->add_option("--bias-tau", run->consider_anchor_tau,
+                    "ekf: its correlation time [s]")
+          ->capture_default_str();
+      r->add_option("--common-bias-sigma", run->consider_common_sigma,
+                    "ekf: sd of a range bias common to all anchors, a consider state (0: off) [m]")
+          ->capture_default_str();
+      r->add_option("--common-bias-tau", run->consider_common_tau,
+                    "ekf: its correlation time (inf: a constant) [s]")
+          ->capture_default_str();
       r->add_flag("--check-nees", run->check_nees,
                   "exit 1 unless mean NEES is within 2 +/- 20 % and <= 1 % of estimates fall outside "
                   "their 99.7 % ellipse on every case");
@@ -511,7 +533,7 @@ const Command kHanyang{
       r->add_option("--reopen", run->reopen, "re-open a gate after N rejections")
           ->capture_default_str();
       r->add_option("--out", run->out, "write the fixes as timestamp(ns),x,y,z");
-      r->add_option("--errors", run->errors, "write per-fix errors and PDoP (CSV)");
+      r->add_option("--errors", run->errors, "write per-fix errors, PDoP and 2-D covariance (CSV)");
       r->add_flag("--check", run->check,
                   "exit 1 unless rmse_2d and held_2d are below published LS on every case");
       r->add_flag("--lenient", run->lenient, "skip and count malformed rows instead of stopping");

@@ -1,6 +1,8 @@
 // filter::RangeTrack on hand-made, noise-free range streams with closed-form truth: a tag
-// walking a straight line at constant velocity past four anchors; and the adaptive range noise
-// (covariance matching) on seeded simulated ranges whose sigma the filter's prior gets wrong.
+// walking a straight line at constant velocity past four anchors; the adaptive range noise
+// (covariance matching) on seeded simulated ranges whose sigma the filter's prior gets wrong;
+// and the consider range biases on seeded simulated ranges with constant or slowly varying
+// per-anchor and common biases.
 #include "uwb/filter/range_track.hpp"
 
 #include <gtest/gtest.h>
@@ -9,6 +11,9 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <limits>
+#include <optional>
+#include <utility>
 #include <vector>
 
 #include "uwb/core/random.hpp"
@@ -194,6 +199,8 @@ double simulated_mean_nees(int adaptive_window, double true_sigma_m, Rng& rng, i
   o.range_sigma_m = 0.1;
   o.q_m2ps3 = kQ;
   o.adaptive_window = adaptive_window;
+  o.consider_anchor_sigma_m = 0;  // white range noise: no bias to consider
+  o.consider_common_sigma_m = 0;
   const model::ConstantVelocity<2> f{kDt, kQ};
   const Eigen::Matrix4d sqrtQ = f.noise().llt().matrixL();
   double sum = 0;
@@ -267,4 +274,185 @@ TEST(RangeTrackAdaptiveNoise, CovarianceMatchingEstimatorTracksAKnownVarianceAnd
   // Innovations smaller than H P H^T alone drive the estimate to the floor, never below.
   for (int k = 0; k < 5000; ++k) cm.add(0.01 * rng.normal(), kHph + cm.r_m2);
   EXPECT_DOUBLE_EQ(cm.r_m2, 4e-4);
+}
+
+namespace {
+
+Site big_square() {
+  Site s;
+  const auto add = [&](const char* id, Vec3 p) {
+    Anchor a;
+    a.id = id;
+    a.p_world = p;
+    s.anchors.push_back(a);
+  };
+  add("A", Vec3(-10, -10, 2.0));
+  add("B", Vec3(10, -10, 0.5));
+  add("C", Vec3(10, 10, 2.0));
+  add("D", Vec3(-10, 10, 0.5));
+  return s;
+}
+
+// The range biases of a simulated walk: one per anchor, a first-order Gauss-Markov process of
+// standard deviation anchor_sigma_m and correlation time anchor_tau_s (infinite: constant over
+// the run), started from its stationary distribution; plus one common to all anchors, constant
+// over the run.
+struct SimBiases {
+  double anchor_sigma_m = 0;
+  double anchor_tau_s = std::numeric_limits<double>::infinity();
+  double common_sigma_m = 0;
+};
+
+constexpr double kWhiteSigma_m = 0.02;
+
+// Mean 2-D NEES of RangeTrack(o) over `runs` simulated 15 s walks in the 20 m square (the
+// constant-velocity model of density q = o.q_m2ps3, one range every 25 ms round-robin, white
+// noise kWhiteSigma_m plus the biases `b`). One sample per run, at its end: the biases are
+// common to every estimate of a run, so samples inside one run are not independent.
+double biased_mean_nees(const RangeTrackOptions& o, const SimBiases& b, Rng& rng, int runs) {
+  const Site s = big_square();
+  constexpr double kDt = 0.025;
+  constexpr int kSteps = 600;
+  const model::ConstantVelocity<2> f{kDt, o.q_m2ps3};
+  const Eigen::Matrix4d sqrtQ = f.noise().llt().matrixL();
+  const double phi = std::exp(-kDt / b.anchor_tau_s);
+  double sum = 0;
+  int n = 0;
+  for (int run = 0; run < runs; ++run) {
+    RangeTrack track(s, o);
+    Eigen::Vector4d x(0, 0, 0.3, -0.2);
+    Eigen::Vector4d bias;
+    for (int i = 0; i < 4; ++i) bias(i) = b.anchor_sigma_m * rng.normal();
+    const double common = b.common_sigma_m * rng.normal();
+    std::optional<PositionRecord> est;
+    for (int k = 0; k <= kSteps; ++k) {
+      if (k > 0) {
+        x = f.predict(x) + sqrtQ * rng.normal_vector<4>();
+        for (int i = 0; i < 4; ++i)
+          bias(i) = phi * bias(i) + std::sqrt(1 - phi * phi) * b.anchor_sigma_m * rng.normal();
+      }
+      const int i = k % 4;
+      const Anchor& a = s.anchors[static_cast<std::size_t>(i)];
+      RangeRecord r;
+      r.t = k * kDt;
+      r.tag = "tag";
+      r.anchor = a.id;
+      r.range_m = (Vec3(x(0), x(1), kHeight_m) - a.p_world).norm() + bias(i) + common +
+                  kWhiteSigma_m * rng.normal();
+      est = track.push(r);
+    }
+    if (!est) continue;
+    const Eigen::Vector2d e(est->x - x(0), est->y - x(1));
+    const Eigen::Matrix2d P = unpack_cov(est->cov).topLeftCorner<2, 2>();
+    sum += e.dot(P.ldlt().solve(e));
+    ++n;
+  }
+  EXPECT_EQ(n, runs);
+  return sum / n;
+}
+
+RangeTrackOptions biased_filter(const SimBiases& b) {
+  RangeTrackOptions o;
+  o.solve.dim = 2;
+  o.solve.known_height_m = kHeight_m;
+  o.range_sigma_m = kWhiteSigma_m;
+  o.q_m2ps3 = 0.005;
+  o.consider_anchor_sigma_m = b.anchor_sigma_m;
+  o.consider_anchor_tau_s = b.anchor_tau_s;
+  o.consider_common_sigma_m = b.common_sigma_m;
+  return o;
+}
+
+// Bounds of the mean of n independent chi2(2) draws (chi2(2n) / n) at 99.9 %.
+std::pair<double, double> mean_chi2_2_bounds(int n) {
+  const boost::math::chi_squared_distribution<double> d(2.0 * n);
+  return {boost::math::quantile(d, 0.0005) / n, boost::math::quantile(d, 0.9995) / n};
+}
+
+void expect_consider_is_consistent(const SimBiases& b, std::uint64_t seed) {
+  std::printf("[ seed     ] %llu\n", static_cast<unsigned long long>(seed));
+  constexpr int kRuns = 200;
+  RangeTrackOptions with = biased_filter(b), without = with;
+  without.consider_anchor_sigma_m = 0;
+  without.consider_common_sigma_m = 0;
+  Rng rng_with(seed), rng_without(seed);  // the same walks, biases and noise for both
+  const double nees_with = biased_mean_nees(with, b, rng_with, kRuns);
+  const double nees_without = biased_mean_nees(without, b, rng_without, kRuns);
+  const auto [lo, hi] = mean_chi2_2_bounds(kRuns);
+  std::printf("[ nees     ] %d runs: plain EKF %.2f, consider biases %.3f, 99.9 %% bounds [%.3f, %.3f]\n",
+              kRuns, nees_without, nees_with, lo, hi);
+  EXPECT_GT(nees_without, hi);
+  EXPECT_GT(nees_with, lo);
+  EXPECT_LT(nees_with, hi);
+}
+
+}  // namespace
+
+// Schmidt-Kalman consider states (Simon 2006, 7.5): ranges with a constant bias per anchor
+// (0.1 m, five times the white noise). The plain EKF fits the biases and its covariance shrinks
+// as if every range were independent; with the biases considered its NEES is chi-square(2).
+TEST(RangeTrackConsider, ConstantPerAnchorBiasesGiveAConsistentCovariance) {
+  SimBiases b;
+  b.anchor_sigma_m = 0.1;
+  expect_consider_is_consistent(b, 20261224);
+}
+
+// The same with slowly varying biases (first-order Gauss-Markov, 0.1 m, tau 3 s) and a constant
+// bias common to all anchors (0.05 m): the model the defaults describe.
+TEST(RangeTrackConsider, SlowPerAnchorAndCommonBiasesGiveAConsistentCovariance) {
+  SimBiases b;
+  b.anchor_sigma_m = 0.1;
+  b.anchor_tau_s = 3.0;
+  b.common_sigma_m = 0.05;
+  expect_consider_is_consistent(b, 20261225);
+}
+
+// With vanishing bias sigmas the consider form is the plain EKF: the same estimates, the same
+// covariances, the same gate decisions (an outlier gated, a run of them re-opened).
+TEST(RangeTrackConsider, VanishingBiasSigmasReproduceThePlainFilter) {
+  const std::uint64_t seed = 99;
+  std::printf("[ seed     ] %llu\n", static_cast<unsigned long long>(seed));
+  Rng rng(seed);
+  const Site s = square_site();
+  auto rs = stream(s, 8.0);
+  for (auto& r : rs) r.range_m += 0.05 * rng.normal();
+  rs[100].range_m += 3.0;                                 // one gated range
+  for (std::size_t k = 200; k < 224; ++k) rs[k].range_m += 2.0;  // a run that re-opens the gate
+  RangeTrackOptions plain = planar();
+  plain.consider_anchor_sigma_m = 0;
+  plain.consider_common_sigma_m = 0;
+  RangeTrackOptions tiny = plain;
+  tiny.consider_anchor_sigma_m = 1e-9;
+  tiny.consider_common_sigma_m = 1e-9;
+  RangeTrack a(s, plain), b(s, tiny);
+  const auto ea = track_ranges(a, rs), eb = track_ranges(b, rs);
+  ASSERT_EQ(ea.size(), eb.size());
+  EXPECT_GT(a.counters().gated, 0u);
+  EXPECT_GT(a.counters().reopened, 0u);
+  EXPECT_EQ(a.counters().gated, b.counters().gated);
+  EXPECT_EQ(a.counters().reopened, b.counters().reopened);
+  EXPECT_EQ(a.counters().accepted, b.counters().accepted);
+  EXPECT_EQ(a.counters().starts, b.counters().starts);
+  for (std::size_t k = 0; k < ea.size(); ++k) {
+    ASSERT_NEAR(ea[k].x, eb[k].x, 1e-7) << k;
+    ASSERT_NEAR(ea[k].y, eb[k].y, 1e-7) << k;
+    for (Eigen::Index j = 0; j < ea[k].cov.size(); ++j) ASSERT_NEAR(ea[k].cov[j], eb[k].cov[j], 1e-9) << k;
+  }
+}
+
+TEST(RangeTrackConsider, OptionsValidateNameTheField) {
+  RangeTrackOptions o;
+  o.consider_anchor_sigma_m = -0.1;
+  EXPECT_EQ(o.validate().rfind("consider_anchor_sigma_m", 0), 0u) << o.validate();
+  o = {};
+  o.consider_anchor_tau_s = 0;
+  EXPECT_EQ(o.validate().rfind("consider_anchor_tau_s", 0), 0u) << o.validate();
+  o = {};
+  o.consider_common_sigma_m = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(o.validate().rfind("consider_common_sigma_m", 0), 0u) << o.validate();
+  o = {};
+  o.consider_common_tau_s = -1;
+  EXPECT_EQ(o.validate().rfind("consider_common_tau_s", 0), 0u) << o.validate();
+  o = {};
+  EXPECT_EQ(o.validate(), "");  // the defaults (on) validate, the common tau infinite
 }

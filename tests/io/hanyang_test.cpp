@@ -527,3 +527,48 @@ TEST(HanyangPipeline, DefaultRangeTrackBeatsLsAndEskfOnBothScoresOnEveryLosCase)
     EXPECT_EQ(held.n_held_long, 0u);
   }
 }
+
+// Regression (issue 22 part 6): the consider range biases of filter::RangeTrack (on by default)
+// make its covariance honest where the plain EKF's is optimistic. Without them, B4 has 3.7 % of
+// its estimates outside their 99.7 % ellipse and B3 / B4 a mean NEES of 3.4 / 3.2; with them
+// every case has <= 1 % outside and a mean NEES <= 2.4 (the upper edge of 2 +/- 20 %), at an
+// RMSE no more than 3 % above the plain EKF's. The lower edge (1.6) is not reached on the A
+// cases (A1 1.45, A2 0.89: there the covariance is pessimistic; docs/validation.md).
+TEST(HanyangPipeline, ConsiderBiasesMakeTheRangeTrackCovarianceHonestOnEveryLosCase) {
+  SKIP_WITHOUT_DATA();
+  filter::RangeTrackOptions o;
+  o.solve.dim = 2;
+  o.solve.known_height_m = kTagAntennaHeight_m;
+  o.bias = model::kHanyangLosBias;
+  o.range_sigma_m = kWalkingRangeSigma_m;
+  o.range_delay_s = kRangeAverageDelay_s;
+  o.q_m2ps3 = kWalkingAccelDensity_m2ps3;
+  o.start_window_s = kEpochWindow_s;
+  filter::RangeTrackOptions plain = o;
+  plain.consider_anchor_sigma_m = 0;
+  plain.consider_common_sigma_m = 0;
+  bool plain_fails_somewhere = false;
+  for (const char* name : kLosCases) {
+    SCOPED_TRACE(name);
+    const DynamicCase c = read_dynamic_case(kLos / name);
+    const auto w = protocol_window(c.truth, c.trajectory);
+    ASSERT_TRUE(w.has_value());
+    const auto truth = protocol_truth(c.truth, *w);
+    const auto run = [&](const filter::RangeTrackOptions& opts) {
+      filter::RangeTrack track(c.site, opts);
+      return in_window(filter::track_ranges(track, c.ranges), *w);
+    };
+    const auto with = run(o), without = run(plain);
+    const auto n_with = solve::nees_2d_stats(truth, with), n_without = solve::nees_2d_stats(truth, without);
+    const double rmse_with = solve::track_error(truth, with).stats_2d.rmse;
+    const double rmse_without = solve::track_error(truth, without).stats_2d.rmse;
+    std::printf("%s: NEES mean %.2f, %.2f %% outside 99.7 %% (plain EKF %.2f, %.2f %%); RMSE %.3f m "
+                "(plain %.3f m)\n", name, n_with.mean, 100.0 * n_with.outside, n_without.mean,
+                100.0 * n_without.outside, rmse_with, rmse_without);
+    EXPECT_LE(n_with.outside, 0.01);
+    EXPECT_LE(n_with.mean, 2.4);
+    EXPECT_LE(rmse_with, 1.03 * rmse_without);
+    if (n_without.outside > 0.01 || n_without.mean > 2.4) plain_fails_somewhere = true;
+  }
+  EXPECT_TRUE(plain_fails_somewhere) << "the plain EKF no longer fails: the data or the test changed";
+}

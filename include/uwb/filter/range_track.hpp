@@ -31,11 +31,33 @@
 /// Hanyang files' 3-sample averages) give innovations smaller than H P- H^T + R and drive R_hat
 /// to the floor, which is why it is off by default (docs/filters.md).
 ///
+/// Consider range biases (on by default; Schmidt 1966, "Application of state-space methods to
+/// navigation problems", Adv. Control Syst. 3; Simon 2006, "Optimal State Estimation", 7.5;
+/// first-order Gauss-Markov processes after Brown & Hwang, "Introduction to Random Signals and
+/// Applied Kalman Filtering", 4th ed., 2012). A range's error after the bias model is not white:
+/// it holds a part that varies slowly with the tag's position (the bench bias model's residual
+/// about its line: a smooth function of distance) and a part common to every anchor (the tag's
+/// antenna delay and mounting, which a bench calibration transfers only approximately). A
+/// filter that treats all of it as white fits those errors with small innovations and shrinks
+/// P as if each range were new information, so its covariance is optimistic. RangeTrack
+/// carries, besides [p; v], the covariance of one bias b_i per site anchor (standard deviation
+/// consider_anchor_sigma_m, correlation time consider_anchor_tau_s) and of one common bias c
+/// (consider_common_sigma_m, consider_common_tau_s): the range model is
+///   z = h(x) + b_i + c + eta,   b, c first-order Gauss-Markov (phi = exp(-dt / tau)),
+/// S includes the biases' variance and cross-covariance with [p; v], and the gain of [p; v] is
+/// the optimal one given them, K_x = (P_xx H^T + P_xb) S^-1, while the biases' gain rows are
+/// zero (they are "considered", not estimated: their mean stays 0 and their block of P the
+/// stationary diag(sigma^2)). P is updated in Joseph form, exact for this sub-optimal gain. The
+/// estimate moves little; P stops shrinking below what the biases allow. A (re)start fix gets
+/// the covariance its ranges' biases give it (dp = (J^T J)^-1 J^T E db). Both sigmas 0 give the
+/// plain EKF above, bit for bit.
+///
 /// Each estimate is a PositionRecord at the range's time with the track's position covariance
 /// (the 2-D part in 2-D, z fixed at the known height with zero variance). No I/O.
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <map>
 #include <memory>
 #include <optional>
@@ -94,6 +116,22 @@ struct RangeTrackOptions {
   int adaptive_window = 0;
   /// Floor of the adaptive range sigma [m] (about the static bench scatter of a DWM1001). > 0.
   double adaptive_min_sigma_m = 0.02;
+  /// Consider range biases (see the file comment). Standard deviation of each anchor's slowly
+  /// varying range bias [m]: the scatter of the bench bias model about its line (`uwbkit
+  /// hanyang fit`: 4.6 cm rms over all heights, 5.2 cm at 1 m). 0 switches the per-anchor
+  /// states off. >= 0.
+  double consider_anchor_sigma_m = 0.05;
+  /// Correlation time of each anchor's bias (first-order Gauss-Markov) [s]: that bench
+  /// residual's correlation length in distance (about 4 m: autocorrelation 0.61 at 2 m, 0.35
+  /// at 4 m) crossed at a walking pace of 1.3 m/s. > 0.
+  double consider_anchor_tau_s = 3.0;
+  /// Standard deviation of a range bias common to every anchor [m]: the transfer of the bias
+  /// model's constant (the tag's antenna delay, its mounting) to another tag or setup, taken as
+  /// the same bench scatter. 0 switches it off. >= 0.
+  double consider_common_sigma_m = 0.05;
+  /// Correlation time of the common bias [s]; +infinity (default) makes it a random constant
+  /// over the track. > 0.
+  double consider_common_tau_s = std::numeric_limits<double>::infinity();
 
   /// Empty when valid, otherwise "field: rule" for the first broken field.
   std::string validate() const;
