@@ -233,8 +233,10 @@ struct RangeTrack::Impl {
         ++c.waiting;
         return std::nullopt;
       }
-      // The fix moves with the biases of its ranges: dp = G db, G = (J^T J)^-1 J^T E (equal
-      // weights, J the unit vectors at the fix, E the bias rows), so Cov(p, b) = G Pbb.
+      // The fix moves with the biases of its ranges: p_hat - p = G b + noise, G = (J^T J)^-1
+      // J^T E (equal weights, J the unit vectors at the fix, E the bias rows). P holds the
+      // covariance of the error p - p_hat (the innovation is H_x (x - x_hat) + H_b b + eta),
+      // so its cross-covariance with b is -G Pbb, and G Pbb G^T adds to the fix's own.
       const Eigen::Index m = static_cast<Eigen::Index>(obs.size());
       Eigen::MatrixXd J(m, D), E(m, nb);
       for (Eigen::Index j = 0; j < m; ++j) {
@@ -255,7 +257,7 @@ struct RangeTrack::Impl {
       tr.P.topLeftCorner(D, D) = res.cov.topLeftCorner<D, D>() + G * vb.asDiagonal() * G.transpose();
       const double sv = o.initial_speed_sigma_mps;
       tr.P.block(D, D, D, D).diagonal().setConstant(sv * sv);
-      tr.P.block(0, N, D, nb) = G * vb.asDiagonal();
+      tr.P.block(0, N, D, nb) = -G * vb.asDiagonal();
       tr.P.block(N, 0, nb, D) = tr.P.block(0, N, D, nb).transpose();
       tr.P.bottomRightCorner(nb, nb) = vb.asDiagonal();
       tr.on = true;

@@ -301,18 +301,21 @@ struct SimBiases {
   double anchor_sigma_m = 0;
   double anchor_tau_s = std::numeric_limits<double>::infinity();
   double common_sigma_m = 0;
+  /// > 0: the walk starts at a velocity drawn from N(0, sigma^2) per axis (the filter's
+  /// initial_speed_sigma_mps is set to match); 0: at (0.3, -0.2) m/s.
+  double start_speed_sigma_mps = 0;
 };
 
 constexpr double kWhiteSigma_m = 0.02;
 
-// Mean 2-D NEES of RangeTrack(o) over `runs` simulated 15 s walks in the 20 m square (the
+// Mean 2-D NEES of RangeTrack(o) over `runs` simulated walks of `steps` ranges in the 20 m square (the
 // constant-velocity model of density q = o.q_m2ps3, one range every 25 ms round-robin, white
 // noise kWhiteSigma_m plus the biases `b`). One sample per run, at its end: the biases are
 // common to every estimate of a run, so samples inside one run are not independent.
-double biased_mean_nees(const RangeTrackOptions& o, const SimBiases& b, Rng& rng, int runs) {
+double biased_mean_nees(const RangeTrackOptions& o, const SimBiases& b, Rng& rng, int runs,
+                        int steps) {
   const Site s = big_square();
   constexpr double kDt = 0.025;
-  constexpr int kSteps = 600;
   const model::ConstantVelocity<2> f{kDt, o.q_m2ps3};
   const Eigen::Matrix4d sqrtQ = f.noise().llt().matrixL();
   const double phi = std::exp(-kDt / b.anchor_tau_s);
@@ -321,11 +324,12 @@ double biased_mean_nees(const RangeTrackOptions& o, const SimBiases& b, Rng& rng
   for (int run = 0; run < runs; ++run) {
     RangeTrack track(s, o);
     Eigen::Vector4d x(0, 0, 0.3, -0.2);
+    if (b.start_speed_sigma_mps > 0) x.tail<2>() = b.start_speed_sigma_mps * rng.normal_vector<2>();
     Eigen::Vector4d bias;
     for (int i = 0; i < 4; ++i) bias(i) = b.anchor_sigma_m * rng.normal();
     const double common = b.common_sigma_m * rng.normal();
     std::optional<PositionRecord> est;
-    for (int k = 0; k <= kSteps; ++k) {
+    for (int k = 0; k <= steps; ++k) {
       if (k > 0) {
         x = f.predict(x) + sqrtQ * rng.normal_vector<4>();
         for (int i = 0; i < 4; ++i)
@@ -360,6 +364,7 @@ RangeTrackOptions biased_filter(const SimBiases& b) {
   o.consider_anchor_sigma_m = b.anchor_sigma_m;
   o.consider_anchor_tau_s = b.anchor_tau_s;
   o.consider_common_sigma_m = b.common_sigma_m;
+  if (b.start_speed_sigma_mps > 0) o.initial_speed_sigma_mps = b.start_speed_sigma_mps;
   return o;
 }
 
@@ -369,18 +374,20 @@ std::pair<double, double> mean_chi2_2_bounds(int n) {
   return {boost::math::quantile(d, 0.0005) / n, boost::math::quantile(d, 0.9995) / n};
 }
 
-void expect_consider_is_consistent(const SimBiases& b, std::uint64_t seed) {
+// `steps` ranges of 25 ms per run: 600 (15 s) tests the track, 8 (0.2 s, just after the start
+// fix) the start fix's covariance and its cross-covariance with the biases.
+void expect_consider_is_consistent(const SimBiases& b, std::uint64_t seed, int steps = 600) {
   std::printf("[ seed     ] %llu\n", static_cast<unsigned long long>(seed));
   constexpr int kRuns = 200;
   RangeTrackOptions with = biased_filter(b), without = with;
   without.consider_anchor_sigma_m = 0;
   without.consider_common_sigma_m = 0;
   Rng rng_with(seed), rng_without(seed);  // the same walks, biases and noise for both
-  const double nees_with = biased_mean_nees(with, b, rng_with, kRuns);
-  const double nees_without = biased_mean_nees(without, b, rng_without, kRuns);
+  const double nees_with = biased_mean_nees(with, b, rng_with, kRuns, steps);
+  const double nees_without = biased_mean_nees(without, b, rng_without, kRuns, steps);
   const auto [lo, hi] = mean_chi2_2_bounds(kRuns);
-  std::printf("[ nees     ] %d runs: plain EKF %.2f, consider biases %.3f, 99.9 %% bounds [%.3f, %.3f]\n",
-              kRuns, nees_without, nees_with, lo, hi);
+  std::printf("[ nees     ] %d runs of %d ranges: plain EKF %.2f, consider biases %.3f, 99.9 %% "
+              "bounds [%.3f, %.3f]\n", kRuns, steps, nees_without, nees_with, lo, hi);
   EXPECT_GT(nees_without, hi);
   EXPECT_GT(nees_with, lo);
   EXPECT_LT(nees_with, hi);
@@ -405,6 +412,17 @@ TEST(RangeTrackConsider, SlowPerAnchorAndCommonBiasesGiveAConsistentCovariance) 
   b.anchor_tau_s = 3.0;
   b.common_sigma_m = 0.05;
   expect_consider_is_consistent(b, 20261225);
+}
+
+// Just after the start: the start fix carries its ranges' biases (its covariance and its
+// cross-covariance with them), so the first updates are consistent too. The walk's start
+// velocity is drawn from the filter's velocity prior (0.2 m/s per axis), so that prior is true.
+TEST(RangeTrackConsider, EstimatesJustAfterTheStartFixAreConsistent) {
+  SimBiases b;
+  b.anchor_sigma_m = 0.1;
+  b.common_sigma_m = 0.1;
+  b.start_speed_sigma_mps = 0.2;
+  expect_consider_is_consistent(b, 20261226, 8);
 }
 
 // With vanishing bias sigmas the consider form is the plain EKF: the same estimates, the same
@@ -436,7 +454,8 @@ TEST(RangeTrackConsider, VanishingBiasSigmasReproduceThePlainFilter) {
   for (std::size_t k = 0; k < ea.size(); ++k) {
     ASSERT_NEAR(ea[k].x, eb[k].x, 1e-7) << k;
     ASSERT_NEAR(ea[k].y, eb[k].y, 1e-7) << k;
-    for (Eigen::Index j = 0; j < ea[k].cov.size(); ++j) ASSERT_NEAR(ea[k].cov[j], eb[k].cov[j], 1e-9) << k;
+    for (Eigen::Index j = 0; j < ea[k].cov.size(); ++j)  // relative: re-opens inflate P to 1e3 m^2
+      ASSERT_NEAR(ea[k].cov[j], eb[k].cov[j], 1e-9 * (1 + std::abs(ea[k].cov[j]))) << k;
   }
 }
 
