@@ -1,8 +1,9 @@
 /// @file range_track.hpp
 /// A constant-velocity track updated by every two-way range as it arrives (a "tightly coupled"
-/// range filter, the on-board form of thesis 3.1.1's Kalman tracking): ExtendedKalmanFilter<2D>
-/// with model::ConstantVelocity<D> (white acceleration of density q) and one scalar range update
-/// per record, bias-corrected by the range model (inverse of eq. (3.2)) and gated by the filter's
+/// range filter, the on-board form of thesis 3.1.1's Kalman tracking): a constant-velocity EKF
+/// (model::ConstantVelocity<D>, white acceleration of density q; ExtendedKalmanFilter<2D> when
+/// the consider range biases below are off, its Schmidt-Kalman form when on) and one scalar
+/// range update per record, bias-corrected by the range model (inverse of eq. (3.2)) and gated by the filter's
 /// chi-square gate and re-open rule (gating.hpp). It gives one estimate per range arrival, so a
 /// consumer never holds a stale fix for long, and it needs no epoch grouping: an epoch with one
 /// anchor missing, or with two anchors that share (x, y), still moves the track.
