@@ -32,7 +32,9 @@
 //    IRLS lowers it every round (a majorise-minimise method), so it cannot cycle; converged
 //    when a round moves less than kIrlsStepFraction of the smallest sigma or changes the robust
 //    cost by less than kIrlsCostRelTol relative; Aitken's extrapolation along two aligned steps
-//    takes the slow direction in one jump when that lowers the cost; kMaxIterations after
+//    takes the slow direction in one jump when that lowers the cost, and so does Newton's step
+//    on the fixed objective (curvature psi'(u) floored at kMinIrlsWeight, halved up to
+//    kAitkenHalvings times across a kink); kMaxIterations after
 //    max_irls_iterations rounds otherwise;
 //  - the final test: sum u_i^2 of the accepted set at the estimate against the quantile at
 //    consistency_probability; failing it is kInconsistent (covariance zero);
@@ -46,6 +48,7 @@
 // (below ceiling anchors) both rank alike and the cost decides.
 #include <algorithm>
 #include <array>
+#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <cmath>
 #include <limits>
@@ -356,6 +359,31 @@ Result robust_impl(S& s, std::span<const RangeObs> obs, const Options& opts, con
         if (active(i) > 0) c += loss_rho(ro.loss, s.normalised_residual(i, x) / scale, ro.k);
       return c;
     };
+    // The Gauss-Newton form of Newton's step for sum rho(u_i / scale): gradient
+    // sum psi(u_i / scale) / scale grad u_i, curvature sum psi'(u_i / scale) / scale^2
+    // grad u_i grad u_i^T (psi' floored at kMinIrlsWeight so that it stays positive definite;
+    // grad u_i by central differences of the normalised residual).
+    const auto newton_step = [&](Loss loss, double k, const VecD& x) -> VecD {
+      using MatD = Eigen::Matrix<double, kDim, kDim>;
+      constexpr double kH = 1e-6;  // [m]: far above rounding at room scale, far below sigma
+      MatD h = MatD::Zero();
+      VecD g = VecD::Zero();
+      for (int i = 0; i < n; ++i) {
+        if (active(i) == 0) continue;
+        VecD grad;
+        for (int j = 0; j < kDim; ++j) {
+          VecD a = x, b = x;
+          a(j) += kH;
+          b(j) -= kH;
+          grad(j) = (s.normalised_residual(i, a) - s.normalised_residual(i, b)) / (2 * kH);
+        }
+        const double v = s.normalised_residual(i, x) / scale;
+        g += loss_psi(loss, v, k) / scale * grad;
+        h += std::max(loss_psi_derivative(loss, v, k), kMinIrlsWeight) / (scale * scale) * grad *
+             grad.transpose();
+      }
+      return -h.ldlt().solve(g);
+    };
     // Redescending losses (Cauchy, Tukey) depend on the start: the Huber estimate first.
     const bool two_phase = ro.loss != Loss::kHuber;
     for (int phase = two_phase ? 0 : 1; phase < 2 && usable(sol.status); ++phase) {
@@ -396,6 +424,22 @@ Result robust_impl(S& s, std::span<const RangeObs> obs, const Options& opts, con
                 break;
               }
             }
+          }
+        }
+        // Newton's step on the fixed robust objective, taken when it lowers the cost: where a
+        // clipped (down-weighted) residual governs a direction, IRLS's weight psi(u)/u keeps
+        // pulling it back by a fraction each round (rates near 1 seen: still moving after 100
+        // rounds), while Newton's curvature psi'(u) sees that the objective is linear there.
+        // (Halved when it crosses a kink of the loss and raises the cost.)
+        const VecD newton = newton_step(loss, k, p);
+        double f = 1;
+        for (int h = 0; h <= kAitkenHalvings && detail::all_finite(newton); ++h, f *= 0.5) {
+          const VecD p_newton = p + f * newton;
+          const double cost_newton = robust_cost(p_newton);
+          if (cost_newton < cost_new) {
+            p = p_newton;
+            cost_new = cost_newton;
+            break;
           }
         }
         d_prev = d;

@@ -80,7 +80,7 @@ TEST(RobustMonteCarlo, OneOfSixBiasedThreeMetres) {
   const Vec3 truth(3.3, 2.7, 1.3);
   const int trials = 1000;
   double sq_robust = 0, sq_plain = 0, sq_oracle = 0;
-  int caught = 0, within = 0, inconsistent = 0, max_iterations = 0;
+  int caught = 0, within = 0, inconsistent = 0;
   for (int t = 0; t < trials; ++t) {
     auto obs = ranges(kSix, truth);
     for (auto& o : obs) o.range_m += 0.1 * rng.normal();
@@ -89,17 +89,11 @@ TEST(RobustMonteCarlo, OneOfSixBiasedThreeMetres) {
     const Result r = solve_robust(obs, {});
     // After the rejection five ranges leave one degree of freedom, whose chi-square test fails
     // for 0.1 % of consistent sets (RobustOptions::consistency_probability): those say so.
-    // IRLS can also end at max_irls_iterations (30) with the outlier rejected and a usable
-    // estimate: with this seed trials 535 and 779 (0.108 and 0.116 m off; 535 still runs at
-    // 100 rounds, both converge by 1000), counted below, not hidden.
-    ASSERT_TRUE(r.status == SolveStatus::kOk || r.status == SolveStatus::kInconsistent ||
-                r.status == SolveStatus::kMaxIterations)
+    // IRLS must converge: with this seed, before its Newton step, trials 535 and 779 ended at
+    // max_irls_iterations (535 still moving after 100 rounds; two clipped residuals).
+    ASSERT_TRUE(r.status == SolveStatus::kOk || r.status == SolveStatus::kInconsistent)
         << to_string(r.status) << " trial " << t << " iterations " << r.iterations << " rejected " << r.rejected.size();
     inconsistent += r.status == SolveStatus::kInconsistent ? 1 : 0;
-    if (r.status == SolveStatus::kMaxIterations) {
-      ++max_iterations;
-      EXPECT_LT((r.p_world - truth).norm(), 0.5) << "trial " << t;
-    }
     const double e = (r.p_world - truth).norm();
     sq_robust += e * e / trials;
     within += e < 0.2 ? 1 : 0;
@@ -110,11 +104,10 @@ TEST(RobustMonteCarlo, OneOfSixBiasedThreeMetres) {
     caught += (r.rejected.size() == 1 && r.rejected[0] == bad) ? 1 : 0;
   }
   std::printf("[ robust   ] RMS error robust %.3f m, plain GN %.3f m, oracle (5 good) %.3f m; "
-              "outlier rejected %d/%d; error < 0.2 m in %d/%d; inconsistent %d; max-iterations %d\n",
+              "outlier rejected %d/%d; error < 0.2 m in %d/%d; inconsistent %d\n",
               std::sqrt(sq_robust), std::sqrt(sq_plain), std::sqrt(sq_oracle), caught, trials,
-              within, trials, inconsistent, max_iterations);
+              within, trials, inconsistent);
   EXPECT_LE(inconsistent, trials / 200);
-  EXPECT_LE(max_iterations, trials / 200);
   EXPECT_LT(std::sqrt(sq_robust), 0.2);
   EXPECT_GT(std::sqrt(sq_plain), 0.5);  // the test can fail: the outlier matters without IRLS
   EXPECT_GE(caught, trials * 99 / 100);

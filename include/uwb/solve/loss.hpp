@@ -49,4 +49,21 @@ inline double loss_rho(Loss loss, double u, double k) noexcept {
   return 0.5 * u * u;
 }
 
+/// Influence function psi(u) = rho'(u) (= u weight(u)).
+inline double loss_psi(Loss loss, double u, double k) noexcept { return u * loss_weight(loss, u, k); }
+
+/// Its derivative psi'(u) = rho''(u): the curvature Newton's method uses (IRLS uses weight(u)
+/// instead). Huber: 1 inside k, 0 outside; Cauchy: (1 - t^2) / (1 + t^2)^2, t = u / k;
+/// Tukey: (1 - t^2)(1 - 5 t^2) inside k, 0 outside. Negative where a redescending loss is
+/// concave.
+inline double loss_psi_derivative(Loss loss, double u, double k) noexcept {
+  const double t = u / k;
+  switch (loss) {
+    case Loss::kHuber: return std::abs(u) <= k ? 1.0 : 0.0;
+    case Loss::kCauchy: return (1.0 - t * t) / ((1.0 + t * t) * (1.0 + t * t));
+    case Loss::kTukey: return std::abs(u) >= k ? 0.0 : (1.0 - t * t) * (1.0 - 5.0 * t * t);
+  }
+  return 1.0;
+}
+
 }  // namespace uwb::solve

@@ -14,7 +14,9 @@
 ///    the start (RobustOptions::mad_scale): the given sigma is a floor, the residuals can only
 ///    widen it. The tests (detection, final) always use the given sigma: they test that model.
 ///  - Convergence: IRLS stops on a step below 1e-4 of the smallest sigma or a flat robust cost
-///    (it cannot cycle: the scale is fixed, so each round lowers a fixed objective); the search
+///    (it cannot cycle: the scale is fixed, so each round lowers a fixed objective); each round
+///    also tries Newton's step on that objective (curvature psi', not IRLS's psi/u), taken when it
+///    lowers it, so a direction governed by a clipped residual does not crawl (ranges); the search
 ///    for what to reject is decided by the test, never by an iteration count.
 ///  - Status: kOk; kMaxIterations when IRLS did not converge in max_irls_iterations rounds;
 ///    kInconsistent when the kept set fails the test at consistency_probability (0.9999) at the
