@@ -50,6 +50,31 @@ if(UWB_BUILD_EXAMPLES)
   add_subdirectory(examples)
 endif()
 
+# ---- the Python module (python/): pybind11 from Debian, for UWB_PYTHON_EXECUTABLE ----
+# Debian's interpreter by default (it has python3-numpy and python3-scipy), never whatever
+# `python3` is first on PATH. UWB_BUILD_PYTHON is ON by default when pybind11 and the
+# interpreter's headers are found; ON without them is an error.
+set(UWB_PYTHON_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Interpreter the Python module is built for")
+if(NOT DEFINED UWB_BUILD_PYTHON OR UWB_BUILD_PYTHON)
+  set(Python3_EXECUTABLE ${UWB_PYTHON_EXECUTABLE})
+  find_package(Python3 3.9 QUIET COMPONENTS Interpreter Development.Module)
+  if(Python3_FOUND)
+    find_package(pybind11 2.6 CONFIG QUIET)  # with Python3 found: pybind11's FindPython mode
+  endif()
+endif()
+set(_uwb_python_found OFF)
+if(Python3_FOUND AND pybind11_FOUND)
+  set(_uwb_python_found ON)
+endif()
+option(UWB_BUILD_PYTHON "Build the Python module uwbkit (python/; needs python3-pybind11, python3-dev)" ${_uwb_python_found})
+if(UWB_BUILD_PYTHON)
+  if(NOT _uwb_python_found)
+    message(FATAL_ERROR "UWB_BUILD_PYTHON=ON but pybind11 or the headers of ${UWB_PYTHON_EXECUTABLE} were not found "
+                        "(Debian: apt-get install python3-pybind11 python3-dev; or -DUWB_BUILD_PYTHON=OFF)")
+  endif()
+  add_subdirectory(python)
+endif()
+
 # ---- install and package config: find_package(uwbkit) from an install tree ----
 include(CMakePackageConfigHelpers)
 install(DIRECTORY include/uwb DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
