@@ -1,0 +1,91 @@
+"""MDS / SMACOF / Procrustes, the Kalman and particle filters, and the study tables (mirrors
+tests/relative/*, tests/filter/kalman_test.cpp, particle_test.cpp, tests/swarm/table35_test.cpp)."""
+import numpy as np
+import pytest
+
+import uwbkit
+
+SEED = 7
+
+
+def ranges_of(p):
+    return np.linalg.norm(p[:, None, :] - p[None], axis=2)
+
+
+def points(n, d, seed=SEED):
+    print(f"seed {seed}")
+    return np.random.default_rng(seed).random((n, d)) * 10
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_mds_then_procrustes_recovers_the_map(dim):
+    p = points(8, dim)
+    q, stress, status = uwbkit.classical_mds(ranges_of(p), dim=dim)
+    assert status == 0 and stress < 1e-12 and q.shape == (8, dim)
+    R, t, rms, st = uwbkit.procrustes(q, p, allow_reflection=True)
+    assert st == 0 and rms < 1e-9
+    np.testing.assert_allclose(q @ R.T + t, p, atol=1e-9)
+
+
+def test_smacof_with_missing_links():
+    p = points(10, 2)
+    d = ranges_of(p)
+    w = np.ones_like(d) - np.eye(10)
+    w[0, 9] = w[9, 0] = 0
+    d[0, 9] = d[9, 0] = np.nan  # a missing link's range is ignored
+    q, stress, iters, status = uwbkit.smacof(d, dim=2, weights=w)
+    assert uwbkit.status_names(status) in ("ok", "max-iterations") and stress < 1e-8
+    _, _, rms, _ = uwbkit.procrustes(q, p, allow_reflection=True)
+    assert rms < 1e-4
+    with pytest.raises(ValueError, match="^weights: expected shape"):
+        uwbkit.smacof(d, weights=w[:3])
+
+
+def test_kalman_filter_converges_on_fixes():
+    kf = uwbkit.KalmanFilter(x0=np.zeros(6), P0=np.eye(6) * 10, q_m2ps3=0.01)
+    for _ in range(50):
+        assert kf.predict(0.1) == "ok"
+        assert kf.update_position(np.array([1.0, 2.0, 0.5]), np.eye(3) * 0.01) == "accepted"
+    np.testing.assert_allclose(kf.x[:3], [1, 2, 0.5], atol=1e-3)
+    assert kf.P.shape == (6, 6) and np.allclose(kf.P, kf.P.T)
+    assert kf.update_range(np.array([0.0, 0.0, 0.0]), np.linalg.norm([1, 2, 0.5]), 0.1) == "accepted"
+    with pytest.raises(ValueError, match="^x0: expected shape"):
+        uwbkit.KalmanFilter(x0=np.zeros(4), P0=np.eye(6))
+    kf2 = uwbkit.KalmanFilter2D(x0=np.zeros(4), P0=np.eye(4))
+    assert kf2.update_position(np.array([10.0, 0.0]), np.eye(2) * 1e-4) == "gated"
+
+
+def test_particle_filter_on_ranges():
+    anchors = np.array([[0, 0, 0.3], [10, 0, 3.0], [10, 10, 0.3], [0, 10, 3.0]])
+    truth = np.array([4.0, 6.0, 1.0])
+    pf = uwbkit.ParticleFilter(2000, SEED, mean=np.array([5.0, 5.0, 1.5]), cov=np.eye(3) * 4)
+    for _ in range(10):
+        pf.predict(0.1, 0.5)
+        u = pf.update_ranges(anchors, np.linalg.norm(anchors - truth, axis=1), sigma_m=0.1)
+        assert u["status"] in ("updated", "resampled")
+    assert np.linalg.norm(pf.mean - truth) < 0.2
+    assert pf.particles.shape == (2000, 3) and pf.weights.sum() == pytest.approx(1.0)
+
+
+def test_table35_tables():
+    a = uwbkit.table35_infra_error(mu_eta_m=0.0, sigma_eta_m=0.1, seed=1, trials=50)
+    assert a["ground_error_m"].shape == (50, 2) and uwbkit.usable(a["status"]).all()
+    # Trial k draws from its own seeded stream: a prefix repeats exactly, another seed differs.
+    again = uwbkit.table35_infra_error(mu_eta_m=0.0, sigma_eta_m=0.1, seed=1, trials=5)
+    np.testing.assert_array_equal(again["ground_error_m"], a["ground_error_m"][:5])
+    other = uwbkit.table35_infra_error(seed=2, trials=5)
+    assert not np.array_equal(other["ground_error_m"], again["ground_error_m"])
+    b = uwbkit.table35_ranging(trials=2, epochs=10)
+    assert b["uav_error_m"].shape[0] == 2 and b["uav_error_m"].shape[2] == 2
+    with pytest.raises(ValueError, match="sigma_eta_m"):
+        uwbkit.table35_infra_error(sigma_eta_m=-1.0, trials=1)
+
+
+def test_follow_loop(scenario, tmp_path):
+    # The leader-follower scenario, cut to 10 s.
+    text = open(scenario("leader-follower.yaml")).read().replace("duration_s: 120", "duration_s: 10")
+    path = tmp_path / "lf.yaml"
+    path.write_text(text)
+    r = uwbkit.follow_loop(str(path), seed=1)
+    assert r["t"].shape[0] > 10 and r["uav_p"].shape == (r["t"].shape[0], 3)
+    assert r["summary"]["n"] > 0 and np.isfinite(r["summary"]["track_rmse_m"])
