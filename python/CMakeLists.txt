@@ -4,10 +4,23 @@
 # Python3 (UWB_PYTHON_EXECUTABLE) and pybind11 before adding this directory.
 set(UWB_PYTHON_PACKAGE_DIR ${CMAKE_CURRENT_BINARY_DIR}/uwbkit)
 
-pybind11_add_module(_uwbkit
+# The stub's docstrings become the extension's (stub_docs.py): one source for both.
+set(UWB_PYTHON_DOCS ${CMAKE_CURRENT_BINARY_DIR}/gen/docstrings.hpp)
+add_custom_command(OUTPUT ${UWB_PYTHON_DOCS}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_CURRENT_BINARY_DIR}/gen
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/stub_docs.py ${CMAKE_CURRENT_SOURCE_DIR}/uwbkit/_uwbkit.pyi ${UWB_PYTHON_DOCS}
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/stub_docs.py ${CMAKE_CURRENT_SOURCE_DIR}/uwbkit/_uwbkit.pyi
+  COMMENT "uwbkit: docstrings from _uwbkit.pyi")
+
+# No link-time optimisation (pybind11's default in Release): the uwb libraries it links are not
+# LTO objects, the hot loops are compiled in the binding's own sources, and the serial LTRANS
+# step took five minutes of `make build` on two cores for no measured speed.
+set(CMAKE_INTERPROCEDURAL_OPTIMIZATION OFF)
+pybind11_add_module(_uwbkit ${UWB_PYTHON_DOCS}
   src/module.cpp src/bind_io.cpp src/bind_solve.cpp src/bind_relative.cpp src/bind_filter.cpp
   src/bind_sync.cpp src/bind_sim.cpp src/bind_studies.cpp)
 target_link_libraries(_uwbkit PRIVATE uwb::solve uwb::relative uwb::filter uwb::sync uwb::sim uwb::swarm uwb::io)
+target_include_directories(_uwbkit PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/gen)
 uwb_target_defaults(_uwbkit)
 set_target_properties(_uwbkit PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${UWB_PYTHON_PACKAGE_DIR})
 

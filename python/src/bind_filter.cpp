@@ -5,6 +5,7 @@
 #include <string>
 
 #include "common.hpp"
+#include "docstrings.hpp"
 #include "uwb/filter/extended_kalman_filter.hpp"
 #include "uwb/filter/gaussian_proposal.hpp"
 #include "uwb/filter/particle_filter.hpp"
@@ -83,15 +84,17 @@ class CvKalman {
 template <int D>
 void bind_cv(py::module_& m, const char* name) {
   using K = CvKalman<D>;
-  py::class_<K>(m, name)
-      .def(py::init<const py::object&, const py::object&, double, double, bool>(), py::arg("x0"), py::arg("P0"),
+  const std::string c(name);
+  auto d = [&](const char* member) { return doc((c + "." + member).c_str()); };
+  py::class_<K>(m, name, doc(name))
+      .def(py::init<const py::object&, const py::object&, double, double, bool>(), d("__init__"), py::arg("x0"), py::arg("P0"),
            py::arg("q_m2ps3") = 1.0, py::arg("gate_probability") = 0.999, py::arg("gate") = true)
-      .def("predict", &K::predict, py::arg("dt_s"))
-      .def("update_position", &K::update_position, py::arg("z"), py::arg("cov"))
-      .def("update_range", &K::update_range, py::arg("anchor"), py::arg("range_m"), py::arg("sigma_m") = 0.1,
+      .def("predict", &K::predict, d("predict"), py::arg("dt_s"))
+      .def("update_position", &K::update_position, d("update_position"), py::arg("z"), py::arg("cov"))
+      .def("update_range", &K::update_range, d("update_range"), py::arg("anchor"), py::arg("range_m"), py::arg("sigma_m") = 0.1,
            py::arg("height_m") = 0.0)
-      .def_property_readonly("x", &K::x)
-      .def_property_readonly("P", &K::P);
+      .def_property_readonly("x", &K::x, d("x"))
+      .def_property_readonly("P", &K::P, d("P"));
 }
 
 class Particles3 {
@@ -178,16 +181,16 @@ class Particles3 {
 void bind_filter(py::module_& m) {
   bind_cv<3>(m, "KalmanFilter");
   bind_cv<2>(m, "KalmanFilter2D");
-  py::class_<Particles3>(m, "ParticleFilter")
-      .def(py::init<int, std::uint64_t, const py::object&, const py::object&, double>(), py::arg("particles"),
+  py::class_<Particles3>(m, "ParticleFilter", doc("ParticleFilter"))
+      .def(py::init<int, std::uint64_t, const py::object&, const py::object&, double>(), doc("ParticleFilter.__init__"), py::arg("particles"),
            py::arg("seed"), py::arg("mean"), py::arg("cov"), py::arg("resample_threshold") = 0.5)
-      .def("predict", &Particles3::predict, py::arg("dt_s"), py::arg("sigma_mps"))
-      .def("update_ranges", &Particles3::update_ranges, py::arg("anchors"), py::arg("ranges"), py::arg("sigma_m") = 0.1)
-      .def_property_readonly("mean", &Particles3::mean)
-      .def_property_readonly("covariance", &Particles3::covariance)
-      .def_property_readonly("particles", &Particles3::particles)
-      .def_property_readonly("weights", &Particles3::weights)
-      .def_property_readonly("ess", &Particles3::ess);
+      .def("predict", &Particles3::predict, doc("ParticleFilter.predict"), py::arg("dt_s"), py::arg("sigma_mps"))
+      .def("update_ranges", &Particles3::update_ranges, doc("ParticleFilter.update_ranges"), py::arg("anchors"), py::arg("ranges"), py::arg("sigma_m") = 0.1)
+      .def_property_readonly("mean", &Particles3::mean, doc("ParticleFilter.mean"))
+      .def_property_readonly("covariance", &Particles3::covariance, doc("ParticleFilter.covariance"))
+      .def_property_readonly("particles", &Particles3::particles, doc("ParticleFilter.particles"))
+      .def_property_readonly("weights", &Particles3::weights, doc("ParticleFilter.weights"))
+      .def_property_readonly("ess", &Particles3::ess, doc("ParticleFilter.ess"));
 }
 
 }  // namespace uwbpy

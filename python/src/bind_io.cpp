@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "common.hpp"
+#include "docstrings.hpp"
 #include "uwb/io/record_file.hpp"
 
 namespace uwbpy {
@@ -458,12 +459,12 @@ void bind_io(py::module_& m) {
         py::dict cols = records_to_columns(recs);
         if (report_summary) return py::make_tuple(cols, report.summary());
         return cols;
-      }, py::arg("path"), py::arg("lenient") = false, py::arg("report") = false);
+      }, doc("read_records"), py::arg("path"), py::arg("lenient") = false, py::arg("report") = false);
   m.def("write_records", [](const std::string& path, const py::dict& records) {
         const std::vector<uwb::Record> recs = columns_to_records(records);
         py::gil_scoped_release release;
         uwb::io::write_records(path, recs);
-      }, py::arg("path"), py::arg("records"));
+      }, doc("write_records"), py::arg("path"), py::arg("records"));
 }
 
 }  // namespace uwbpy

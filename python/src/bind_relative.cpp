@@ -4,6 +4,7 @@
 #include <string>
 
 #include "common.hpp"
+#include "docstrings.hpp"
 #include "uwb/relative/classical_mds.hpp"
 #include "uwb/relative/procrustes.hpp"
 #include "uwb/relative/smacof.hpp"
@@ -114,12 +115,12 @@ py::tuple procrustes(const py::object& src, const py::object& dst, const py::obj
 }  // namespace
 
 void bind_relative(py::module_& m) {
-  m.def("classical_mds", &classical_mds, py::arg("ranges"), py::arg("dim") = 2, py::arg("weights") = py::none());
+  m.def("classical_mds", &classical_mds, doc("classical_mds"), py::arg("ranges"), py::arg("dim") = 2, py::arg("weights") = py::none());
   rel::SmacofOptions d;
-  m.def("smacof", &smacof, py::arg("ranges"), py::arg("dim") = 2, py::arg("weights") = py::none(),
+  m.def("smacof", &smacof, doc("smacof"), py::arg("ranges"), py::arg("dim") = 2, py::arg("weights") = py::none(),
         py::arg("init") = py::none(), py::arg("max_iterations") = d.max_iterations, py::arg("restarts") = d.restarts,
         py::arg("seed") = d.seed, py::arg("check_rigidity") = d.check_rigidity);
-  m.def("procrustes", &procrustes, py::arg("src"), py::arg("dst"), py::arg("weights") = py::none(),
+  m.def("procrustes", &procrustes, doc("procrustes"), py::arg("src"), py::arg("dst"), py::arg("weights") = py::none(),
         py::arg("allow_reflection") = false);
 }
 

@@ -5,6 +5,7 @@
 #include <variant>
 
 #include "common.hpp"
+#include "docstrings.hpp"
 #include "uwb/io/scenario.hpp"
 #include "uwb/sim/simulator.hpp"
 
@@ -62,7 +63,7 @@ py::tuple simulate(const std::string& scenario_path, std::optional<std::uint64_t
 }  // namespace
 
 void bind_sim(py::module_& m) {
-  m.def("simulate", &simulate, py::arg("scenario"), py::arg("seed") = py::none(), py::arg("duration_s") = py::none());
+  m.def("simulate", &simulate, doc("simulate"), py::arg("scenario"), py::arg("seed") = py::none(), py::arg("duration_s") = py::none());
 }
 
 }  // namespace uwbpy

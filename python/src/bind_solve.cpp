@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "common.hpp"
+#include "docstrings.hpp"
 #include "uwb/solve/detail/range_dispatch.hpp"
 #include "uwb/solve/dop.hpp"
 #include "uwb/solve/fixed_multilateration.hpp"
@@ -342,17 +343,17 @@ py::dict dop_map(const py::object& anchors_obj, std::pair<double, double> x_rang
 }  // namespace
 
 void bind_solve(py::module_& m) {
-  m.def("multilaterate", &multilaterate, py::arg("anchors"), py::arg("ranges"), py::arg("sigma") = 0.1,
+  m.def("multilaterate", &multilaterate, doc("multilaterate"), py::arg("anchors"), py::arg("ranges"), py::arg("sigma") = 0.1,
         py::arg("dim") = 3, py::arg("known_height_m") = py::none(), py::arg("solver") = "gn",
         py::arg("max_iterations") = 20);
-  m.def("solve_tdoa", &solve_tdoa_batch, py::arg("anchors"), py::arg("ddiff"), py::arg("reference") = 0,
+  m.def("solve_tdoa", &solve_tdoa_batch, doc("solve_tdoa"), py::arg("anchors"), py::arg("ddiff"), py::arg("reference") = 0,
         py::arg("sigma") = 0.1, py::arg("dim") = 3, py::arg("known_height_m") = py::none(),
         py::arg("max_iterations") = 20);
-  m.def("dop", &dop_points, py::arg("anchors"), py::arg("points"), py::arg("kind") = "range", py::arg("dim") = 3,
+  m.def("dop", &dop_points, doc("dop"), py::arg("anchors"), py::arg("points"), py::arg("kind") = "range", py::arg("dim") = 3,
         py::arg("known_height_m") = py::none());
-  m.def("crlb", &crlb_points, py::arg("anchors"), py::arg("points"), py::arg("sigma") = py::none(),
+  m.def("crlb", &crlb_points, doc("crlb"), py::arg("anchors"), py::arg("points"), py::arg("sigma") = py::none(),
         py::arg("kind") = "range", py::arg("dim") = 3, py::arg("known_height_m") = py::none());
-  m.def("dop_map", &dop_map, py::arg("anchors"), py::arg("x_range"), py::arg("y_range"), py::arg("step"),
+  m.def("dop_map", &dop_map, doc("dop_map"), py::arg("anchors"), py::arg("x_range"), py::arg("y_range"), py::arg("step"),
         py::arg("z") = 0.0, py::arg("kind") = "range", py::arg("sigma") = py::none(), py::arg("dim") = 3,
         py::arg("known_height_m") = py::none());
 }

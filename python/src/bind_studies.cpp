@@ -5,6 +5,7 @@
 #include <string>
 
 #include "common.hpp"
+#include "docstrings.hpp"
 #include "uwb/io/scenario.hpp"
 #include "uwb/sim/follow_loop.hpp"
 #include "uwb/swarm/table35.hpp"
@@ -131,11 +132,11 @@ py::dict follow_loop(const std::string& scenario_path, std::optional<std::uint64
 }  // namespace
 
 void bind_studies(py::module_& m) {
-  m.def("table35_infra_error", &infra_error_trials, py::arg("mu_eta_m") = 0.0, py::arg("sigma_eta_m") = 0.1,
+  m.def("table35_infra_error", &infra_error_trials, doc("table35_infra_error"), py::arg("mu_eta_m") = 0.0, py::arg("sigma_eta_m") = 0.1,
         py::arg("seed") = 1, py::arg("trials") = 1000);
-  m.def("table35_ranging", &ranging_trials, py::arg("mu_rho_m") = 0.0, py::arg("sigma_rho_m") = 0.1,
+  m.def("table35_ranging", &ranging_trials, doc("table35_ranging"), py::arg("mu_rho_m") = 0.0, py::arg("sigma_rho_m") = 0.1,
         py::arg("seed") = 1, py::arg("trials") = 100, py::arg("epochs") = 60);
-  m.def("follow_loop", &follow_loop, py::arg("scenario"), py::arg("seed") = py::none(), py::arg("t_from") = 0.0);
+  m.def("follow_loop", &follow_loop, doc("follow_loop"), py::arg("scenario"), py::arg("seed") = py::none(), py::arg("t_from") = 0.0);
 }
 
 }  // namespace uwbpy

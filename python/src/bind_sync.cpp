@@ -5,6 +5,7 @@
 #include <string>
 
 #include "common.hpp"
+#include "docstrings.hpp"
 #include "uwb/sync/dtdoa.hpp"
 
 namespace uwbpy {
@@ -44,7 +45,7 @@ py::tuple dtdoa(const py::object& site_obj, const py::dict& records, std::option
 }  // namespace
 
 void bind_sync(py::module_& m) {
-  m.def("dtdoa", &dtdoa, py::arg("site"), py::arg("records"), py::arg("master") = py::none(),
+  m.def("dtdoa", &dtdoa, doc("dtdoa"), py::arg("site"), py::arg("records"), py::arg("master") = py::none(),
         py::arg("emit_tdoa") = false, py::arg("track") = false, py::arg("dim") = 3,
         py::arg("known_height_m") = py::none());
 }

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "common.hpp"
+#include "docstrings.hpp"
 #include "uwb/core/check.hpp"
 #include "uwb/core/status.hpp"
 #include "uwb/io/error.hpp"
@@ -74,9 +75,9 @@ void bind_core(py::module_& m) {
         for (py::ssize_t i = 0; i < status.size(); ++i) o[i] = uwb::usable(static_cast<uwb::SolveStatus>(d[i]));
         (void)s;
         return out;
-      }, py::arg("status"));
+      }, doc("usable"), py::arg("status"));
 
-  py::class_<uwb::Site>(m, "Site")
+  py::class_<uwb::Site>(m, "Site", doc("Site"))
       .def(py::init([](std::vector<std::string> ids, py::object positions, py::object roles) {
              const F64 p = as_f64(positions, "positions");
              check_shape(p, "positions", {static_cast<py::ssize_t>(ids.size()), 3});
@@ -95,29 +96,29 @@ void bind_core(py::module_& m) {
                s.anchors.push_back(a);
              }
              return s;
-           }), py::arg("ids"), py::arg("positions"), py::arg("roles") = py::none())
+           }), doc("Site.__init__"), py::arg("ids"), py::arg("positions"), py::arg("roles") = py::none())
       .def_property_readonly("ids", [](const uwb::Site& s) {
         std::vector<std::string> ids;
         for (const auto& a : s.anchors) ids.push_back(a.id);
         return ids;
-      })
+      }, doc("Site.ids"))
       .def_property_readonly("positions", [](const uwb::Site& s) {
         auto out = new_f64({static_cast<py::ssize_t>(s.anchors.size()), 3});
         auto o = out.mutable_unchecked<2>();
         for (std::size_t i = 0; i < s.anchors.size(); ++i)
           for (int k = 0; k < 3; ++k) o(static_cast<py::ssize_t>(i), k) = s.anchors[i].p_world(k);
         return out;
-      })
+      }, doc("Site.positions"))
       .def_property_readonly("roles", [](const uwb::Site& s) {
         std::vector<std::string> r;
         for (const auto& a : s.anchors) r.push_back(a.role.value_or(""));
         return r;
-      })
-      .def("find", [](const uwb::Site& s, const std::string& id) { return s.find(id); }, py::arg("id"))
-      .def("to_json", [](const uwb::Site& s) { return uwb::io::to_json(s); })
-      .def("__len__", [](const uwb::Site& s) { return s.anchors.size(); })
+      }, doc("Site.roles"))
+      .def("find", [](const uwb::Site& s, const std::string& id) { return s.find(id); }, doc("Site.find"), py::arg("id"))
+      .def("to_json", [](const uwb::Site& s) { return uwb::io::to_json(s); }, doc("Site.to_json"))
+      .def("__len__", [](const uwb::Site& s) { return s.anchors.size(); }, doc("Site.__len__"))
       .def("__repr__", [](const uwb::Site& s) { return "<uwbkit.Site with " + std::to_string(s.anchors.size()) + " anchors>"; });
-  m.def("read_site", [](const std::string& path) { return uwb::io::read_site(path); }, py::arg("path"));
+  m.def("read_site", [](const std::string& path) { return uwb::io::read_site(path); }, doc("read_site"), py::arg("path"));
 }
 
 }  // namespace uwbpy
@@ -125,13 +126,15 @@ void bind_core(py::module_& m) {
 namespace py = pybind11;
 
 PYBIND11_MODULE(_uwbkit, m) {
-  m.doc() = "uwbkit: UWB positioning (the C++ library's Python face; docs/python.md)";
+  m.doc() = uwbpy::doc("__module__");
 
   // Errors: bad external input names file, line and field (uwb::io::InputError); a broken
   // precondition (an option out of its range) is uwb::PreconditionError; std::invalid_argument
   // (options that fail validate(), a scenario's cross-field rule) is pybind11's ValueError.
   static py::exception<uwb::io::InputError> input_error(m, "InputError", PyExc_ValueError);
+  input_error.attr("__doc__") = uwbpy::doc("InputError");
   static py::exception<uwb::PreconditionError> precondition_error(m, "PreconditionError", PyExc_ValueError);
+  precondition_error.attr("__doc__") = uwbpy::doc("PreconditionError");
   py::register_exception_translator([](std::exception_ptr p) {
     try {
       if (p) std::rethrow_exception(p);
