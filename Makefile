@@ -1,7 +1,8 @@
 # uwbkit: the two commands.
 #   make demo   installs what is missing (Debian packages, as root), builds, runs the main job
 #   make test   installs, builds with warnings as errors, runs every test (incl. ASan/UBSan on
-#               core and io, and a consumer project built against the install tree)
+#               core and io, a consumer project built against the install tree, and the
+#               Python module's pytest suite)
 # Other targets: make build, make bench, make fuzz, make install PREFIX=..., make clean.
 
 BUILD      ?= build
@@ -15,7 +16,8 @@ CMAKE_ARGS ?=
 DEB_PACKAGES = cmake make g++ clang libclang-rt-14-dev pkg-config \
   libeigen3-dev libcli11-dev nlohmann-json3-dev libgtest-dev libgmock-dev libbenchmark-dev \
   libyaml-cpp-dev libboost-dev libsqlite3-dev \
-  gnuplot-nox python3 python3-numpy python3-scipy python3-simpy
+  gnuplot-nox python3 python3-numpy python3-scipy python3-simpy \
+  python3-dev python3-pybind11 python3-pytest python3-matplotlib
 
 .PHONY: all deps build test demo bench fuzz install clean
 
@@ -42,7 +44,8 @@ build: deps
 # which compiles about 30 % faster than full debug information.
 test: build
 	cmake -S . -B $(BUILD_SAN) -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG=-g1 -DUWB_SANITIZE=ON \
-	  -DUWB_WERROR=ON -DUWB_UNITY_TESTS=ON -DUWB_UNITY_LIBS=ON -DUWB_BUILD_BENCH=OFF -DUWB_BUILD_APPS=OFF -DUWB_BUILD_EXAMPLES=OFF
+	  -DUWB_WERROR=ON -DUWB_UNITY_TESTS=ON -DUWB_UNITY_LIBS=ON -DUWB_BUILD_BENCH=OFF -DUWB_BUILD_APPS=OFF -DUWB_BUILD_EXAMPLES=OFF \
+	  -DUWB_BUILD_PYTHON=OFF
 	cmake --build $(BUILD_SAN) -j $(JOBS) --target uwb_core_tests uwb_io_tests uwb_sim_tests uwb_sync_tests uwb_filter_tests uwb_follow_tests uwb_swarm_tests uwb_relative_tests uwb_solve_tests \
 	  fuzz_replay_io_jsonl_line fuzz_replay_io_csv fuzz_replay_io_site
 	cd $(BUILD_SAN) && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
@@ -57,6 +60,7 @@ bench: build
 	./$(BUILD)/bench/uwb_bench
 	cmake --build $(BUILD) -j $(JOBS) --target uwb_batch_solve
 	/usr/bin/python3 bench/compare_scipy.py --batch ./$(BUILD)/bench/uwb_batch_solve
+	PYTHONPATH=$(BUILD)/python /usr/bin/python3 bench/python_multilaterate.py --batch ./$(BUILD)/bench/uwb_batch_solve
 	cmake --build $(BUILD) -j $(JOBS) --target uwb_sim_rate
 	./$(BUILD)/bench/uwb_sim_rate --mode all --min-seconds 1
 	./$(BUILD)/bench/uwb_sim_rate --mode memory --tags 100000 --seconds 0.2 --min-seconds 2
@@ -70,7 +74,8 @@ bench: build
 
 fuzz: deps
 	CC=clang CXX=clang++ cmake -S . -B $(BUILD_FUZZ) -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-	  -DUWB_BUILD_FUZZ=ON -DUWB_BUILD_TESTS=OFF -DUWB_BUILD_BENCH=OFF -DUWB_BUILD_APPS=OFF -DUWB_BUILD_EXAMPLES=OFF
+	  -DUWB_BUILD_FUZZ=ON -DUWB_BUILD_TESTS=OFF -DUWB_BUILD_BENCH=OFF -DUWB_BUILD_APPS=OFF -DUWB_BUILD_EXAMPLES=OFF \
+	  -DUWB_BUILD_PYTHON=OFF
 	cmake --build $(BUILD_FUZZ) -j $(JOBS)
 
 install: build

@@ -52,6 +52,10 @@ if(UWB_BUILD_TESTS)
              COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests)
     set_tests_properties(python.uwbkit PROPERTIES LABELS python
       ENVIRONMENT "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR};UWB_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+    add_test(NAME python.install
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/install_test.sh ${PROJECT_BINARY_DIR}
+                     ${PROJECT_BINARY_DIR}/install-python-test ${Python3_EXECUTABLE} ${UWB_PYTHON_INSTALL_DIR})
+    set_tests_properties(python.install PROPERTIES LABELS "python;install" RUN_SERIAL TRUE)
   else()
     message(WARNING "python/: ${Python3_EXECUTABLE} has no pytest or numpy (Debian: python3-pytest python3-numpy); "
                     "the Python tests are not registered")
