@@ -72,7 +72,10 @@ if(UWB_BUILD_PYTHON)
     message(FATAL_ERROR "UWB_BUILD_PYTHON=ON but pybind11 or the headers of ${UWB_PYTHON_EXECUTABLE} were not found "
                         "(Debian: apt-get install python3-pybind11 python3-dev; or -DUWB_BUILD_PYTHON=OFF)")
   endif()
+  message(STATUS "uwbkit: Python module for ${Python3_EXECUTABLE} (Python ${Python3_VERSION}, pybind11 ${pybind11_VERSION})")
   add_subdirectory(python)
+else()
+  message(STATUS "uwbkit: no Python module (UWB_BUILD_PYTHON=OFF; needs python3-pybind11 and python3-dev)")
 endif()
 
 # ---- install and package config: find_package(uwbkit) from an install tree ----

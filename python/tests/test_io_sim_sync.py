@@ -59,6 +59,10 @@ def test_record_errors_name_the_field(tmp_path):
     with pytest.raises(uwbkit.InputError) as e:
         uwbkit.read_records(str(p))
     assert e.value.field == "range_m" and e.value.line == 1 and "b.jsonl:1" in str(e.value)
+    # Lenient: the bad line is skipped and counted in the reader's summary.
+    p.write_text(p.read_text() + '{"type": "range", "t": 1, "tag": "T", "anchor": "A", "range_m": 2.0}\n')
+    recs, summary = uwbkit.read_records(str(p), lenient=True, report=True)
+    assert recs["range"]["range_m"].tolist() == [2.0] and "1 skipped" in summary, summary
     with pytest.raises(uwbkit.InputError, match="unknown extension"):
         uwbkit.read_records(str(tmp_path / "c.txt"))
 

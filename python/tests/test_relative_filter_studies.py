@@ -89,3 +89,10 @@ def test_follow_loop(scenario, tmp_path):
     r = uwbkit.follow_loop(str(path), seed=1)
     assert r["t"].shape[0] > 10 and r["uav_p"].shape == (r["t"].shape[0], 3)
     assert r["summary"]["n"] > 0 and np.isfinite(r["summary"]["track_rmse_m"])
+
+
+def test_precondition_error_is_a_value_error():
+    # A broken precondition of the C++ library (ParticleFilter::initialize: finite mean).
+    with pytest.raises(uwbkit.PreconditionError, match="finite"):
+        uwbkit.ParticleFilter(10, 1, mean=np.array([np.nan, 0, 0]), cov=np.eye(3))
+    assert issubclass(uwbkit.PreconditionError, ValueError) and issubclass(uwbkit.InputError, ValueError)
