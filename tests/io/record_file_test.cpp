@@ -30,7 +30,7 @@ TEST(RecordFile, JsonlRoundTripsEveryType) {
 TEST(RecordFile, CsvRoundTripsOneTypeIncludingRxPayload) {
   for (const Record& r : uwb::testing::sample_records()) {
     const std::string type(record_type(r));
-    const fs::path p = scratch(type + ".csv");  // the reader takes the type from the stem
+    const fs::path p = scratch("walk." + type + ".csv");  // the reader takes the type from the stem
     write_records(p, std::vector<Record>{r, r});
     const auto back = read_records(p);
     ASSERT_EQ(back.size(), 2u) << type;
@@ -41,7 +41,7 @@ TEST(RecordFile, CsvRoundTripsOneTypeIncludingRxPayload) {
 
 TEST(RecordFile, CsvOfTwoTypesAndUnknownExtensionAreErrors) {
   const auto recs = uwb::testing::sample_records();
-  ASSERT_NE(record_type(recs[0]), record_type(recs[1]));
+  ASSERT_NE(record_type(recs.front()), record_type(recs.back()));
   EXPECT_THROW(write_records(scratch("mixed.csv"), recs), std::invalid_argument);
   fs::remove(scratch("mixed.csv"));
   try {
