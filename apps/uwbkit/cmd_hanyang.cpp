@@ -27,6 +27,7 @@
 #include "uwb/model/channel_defaults.hpp"
 #include "uwb/solve/epochs.hpp"
 #include "uwb/solve/range_tracker.hpp"
+#include "uwb/solve/solver_kind.hpp"
 #include "uwb/solve/track_error.hpp"
 
 namespace uwbkit {
@@ -185,13 +186,8 @@ std::vector<uwb::PositionRecord> track_fixes(const std::vector<uwb::PositionReco
   return out;
 }
 
-uwb::solve::TrackerSolver parse_solver(const std::string& s) {
-  using uwb::solve::TrackerSolver;
-  if (s == "linear") return TrackerSolver::kLinear;
-  if (s == "wls") return TrackerSolver::kWls;
-  if (s == "gn") return TrackerSolver::kGaussNewton;
-  if (s == "lm") return TrackerSolver::kLevenbergMarquardt;
-  if (s == "robust") return TrackerSolver::kRobust;
+uwb::solve::SolverKind parse_solver(const std::string& s) {
+  if (const auto kind = uwb::solve::parse_solver_kind(s)) return *kind;
   throw std::invalid_argument("--solver: must be linear, wls, gn, lm or robust (got '" + s + "')");
 }
 

@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include "uwb/io/jsonl.hpp"
+#include "uwb/io/record_file.hpp"
 
 namespace uwbkit {
 
@@ -21,11 +22,7 @@ bool ends_with(const std::string& s, std::string_view suffix) {
 
 std::vector<uwb::Record> read_records(const std::string& path, bool lenient,
                                       uwb::io::ReadReport& report) {
-  uwb::io::ReadOptions opts{.lenient = lenient};
-  if (ends_with(path, ".csv")) return uwb::io::read_csv(std::filesystem::path(path), {}, opts, &report);
-  if (ends_with(path, ".jsonl") || ends_with(path, ".json") || ends_with(path, ".ndjson"))
-    return uwb::io::read_jsonl(std::filesystem::path(path), opts, &report);
-  throw uwb::io::InputError(path, 0, "", "unknown extension: expected .jsonl or .csv");
+  return uwb::io::read_records(std::filesystem::path(path), {.lenient = lenient}, &report);
 }
 
 RecordSink::RecordSink(const std::string& path, std::string_view csv_type) : path_(path) {

@@ -7,27 +7,11 @@
 #include "common.hpp"
 #include "docstrings.hpp"
 #include "uwb/io/scenario.hpp"
+#include "uwb/sim/scenario.hpp"
 #include "uwb/sim/simulator.hpp"
 
 namespace uwbpy {
 namespace {
-
-// The site the scenario's fixed anchors form (the DTDoA master marked), as `uwbkit simulate`
-// writes site.json. Anchors mounted on a body move: they are left out.
-uwb::Site site_of(const uwb::sim::Scenario& s) {
-  std::string master;
-  if (const auto* d = std::get_if<uwb::sim::DtdoaProtocol>(&s.protocol)) master = d->master;
-  uwb::Site site;
-  for (const auto& d : s.devices) {
-    if (d.role == uwb::sim::Role::kTag || !d.body.empty()) continue;
-    uwb::Anchor a;
-    a.id = d.id;
-    a.p_world = d.trajectory->position(0);
-    if (d.role == uwb::sim::Role::kMaster || d.id == master) a.role = "master";
-    site.anchors.push_back(a);
-  }
-  return site;
-}
 
 py::tuple simulate(const std::string& scenario_path, std::optional<std::uint64_t> seed,
                    std::optional<double> duration_s) {
@@ -57,7 +41,7 @@ py::tuple simulate(const std::string& scenario_path, std::optional<std::uint64_t
   stats["twr_exchanges"] = st.twr_exchanges;
   stats["twr_failed"] = st.twr_failed;
   stats["records"] = st.records;
-  return py::make_tuple(records_to_columns(out), site_of(s), stats);
+  return py::make_tuple(records_to_columns(out), uwb::sim::site_of(s), stats);
 }
 
 }  // namespace
