@@ -12,10 +12,12 @@
 // truth positions at the epoch's centre), which `--matrices` writes as JSON lines.
 //
 // `uwbkit miluv relative`: the robots' and anchors' map from those matrices alone (issue 6,
-// docs/validation.md "MILUV relative map"): per epoch, SMACOF (uwb/relative/smacof.hpp) on the
-// measured links plus the rigid lever-arm distances between the two tags of each robot (and,
-// with --anchor-links, the surveyed anchor-anchor distances); the map is aligned to the motion
-// capture (rotation, translation and reflection, Procrustes) only to score it.
+// docs/validation.md "MILUV relative map"): per epoch, the measured links plus the rigid
+// lever-arm distances between the two tags of each robot (and, with --anchor-links, the surveyed
+// anchor-anchor distances): uwb::io::miluv::epoch_graph; mapped by SMACOF and aligned to the
+// motion capture (rotation, translation and reflection, Procrustes) only to score it:
+// uwb::relative::map_and_score. The dataset's facts (the NLoS anchors, the link classes, the
+// lever arms) are uwb::io::miluv's; statistics are uwb/core/stats.hpp's (type-7 quantile).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -32,9 +34,9 @@
 #include <nlohmann/json.hpp>
 
 #include "command.hpp"
+#include "uwb/core/stats.hpp"
 #include "uwb/io/miluv.hpp"
-#include "uwb/relative/procrustes.hpp"
-#include "uwb/relative/smacof.hpp"
+#include "uwb/relative/map_score.hpp"
 #include "uwb/sync/passive_tdoa.hpp"
 
 namespace uwbkit {
@@ -44,11 +46,6 @@ namespace fs = std::filesystem;
 namespace mv = uwb::io::miluv;
 using uwb::sync::PassiveTdoaStatus;
 
-/// Anchors that stood behind obstacles in cirObstacles_3_random_0 (styrofoam, plastic, wood):
-/// data/README.md, miluv section.
-const std::set<int> kNlosAnchors = {1, 3, 4};
-/// MAD to sigma for a normal distribution.
-constexpr double kMadToSigma = 1.4826;
 /// An error further than this many robust sigmas from the median counts as an outlier.
 constexpr double kOutlierRobustSigmas = 3.0;
 
@@ -57,42 +54,22 @@ struct Stats {
   double bias = 0, sigma = 0, median = 0, rsigma = 0, bias_in = 0, sigma_in = 0;
 };
 
-double median_of(std::vector<double> v) {
-  if (v.empty()) return 0;
-  const std::size_t h = v.size() / 2;
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(h), v.end());
-  const double hi = v[h];
-  if (v.size() % 2 == 1) return hi;
-  return 0.5 * (hi + *std::max_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(h)));
-}
-
-void mean_std(const std::vector<double>& v, double& mean, double& sd) {
-  mean = sd = 0;
-  if (v.empty()) return;
-  for (double x : v) mean += x;
-  mean /= static_cast<double>(v.size());
-  if (v.size() < 2) return;
-  double s2 = 0;
-  for (double x : v) s2 += (x - mean) * (x - mean);
-  sd = std::sqrt(s2 / static_cast<double>(v.size() - 1));
-}
-
 Stats stats_of(const std::vector<double>& e, std::size_t gated) {
   Stats s;
   s.n = e.size();
   s.gated = gated;
   if (e.empty()) return s;
-  mean_std(e, s.bias, s.sigma);
-  s.median = median_of(e);
-  std::vector<double> dev;
-  for (double x : e) dev.push_back(std::abs(x - s.median));
-  s.rsigma = kMadToSigma * median_of(dev);
+  s.bias = uwb::mean(e);
+  s.sigma = uwb::sd(e);
+  s.median = uwb::median(e);
+  s.rsigma = uwb::mad_sigma(e);
   std::vector<double> in;
   for (double x : e) {
     if (std::abs(x - s.median) > kOutlierRobustSigmas * s.rsigma) ++s.outliers;
     else in.push_back(x);
   }
-  mean_std(in, s.bias_in, s.sigma_in);
+  s.bias_in = uwb::mean(in);
+  s.sigma_in = uwb::sd(in);
   return s;
 }
 
@@ -133,11 +110,13 @@ int run_passive(const PassiveArgs& a) {
   std::map<std::string, std::size_t> by_status;
   std::vector<double> range_diff, skew_pr_diff, skew_ir_diff, lag;
   std::size_t no_truth = 0;
+  const std::string los_group = "LOS anchors (" + mv::anchor_list(e, false) + ")";
+  const std::string nlos_group = "NLOS anchors (" + mv::anchor_list(e, true) + ")";
   auto classes = [&](int responder) {
     std::vector<std::string> g;
     if (e.anchors.count(responder)) {
       g.push_back("anchor " + std::to_string(responder));
-      g.push_back(kNlosAnchors.count(responder) ? "NLOS anchors (1,3,4)" : "LOS anchors (0,2,5)");
+      g.push_back(e.nlos_anchors.count(responder) ? nlos_group : los_group);
     } else {
       g.push_back("tag responders");
     }
@@ -186,17 +165,11 @@ int run_passive(const PassiveArgs& a) {
   for (const auto& [s, n] : by_status) std::printf(" %s %zu", s.c_str(), n);
   std::printf("\nchecks: DS-TWR range eq. (a) - file range_n: median %.4f m; skew from stamps - "
               "CFO: P/R median %.2f ppm (rsigma %.2f), I/R median %.2f ppm\n",
-              median_of(range_diff), median_of(skew_pr_diff),
-              [&] {
-                std::vector<double> d;
-                const double m = median_of(skew_pr_diff);
-                for (double v : skew_pr_diff) d.push_back(std::abs(v - m));
-                return kMadToSigma * median_of(d);
-              }(),
-              median_of(skew_ir_diff));
+              uwb::median(range_diff), uwb::median(skew_pr_diff), uwb::mad_sigma(skew_pr_diff),
+              uwb::median(skew_ir_diff));
   std::printf("listener record time - exchange time: median %.3f s, max %.3f s (predicted at "
               "the exchange time)\n",
-              median_of(lag), lag.empty() ? 0.0 : *std::max_element(lag.begin(), lag.end()));
+              uwb::median(lag), lag.empty() ? 0.0 : *std::max_element(lag.begin(), lag.end()));
   std::printf("\nerror = measured - mocap-predicted d(P,R) - d(P,I) [m]\n");
   std::printf("%-22s %5s %5s %8s %8s %8s %8s %6s %8s %8s\n", "group", "n", "gated", "bias",
               "sigma", "median", "rsigma", "out%", "bias_in", "sigma_in");
@@ -204,8 +177,9 @@ int run_passive(const PassiveArgs& a) {
   for (int k = 0; k <= 9; ++k)
     if (err.count("anchor " + std::to_string(k)) || gated.count("anchor " + std::to_string(k)))
       order.push_back("anchor " + std::to_string(k));
-  for (const char* g : {"tag responders", "LOS anchors (0,2,5)", "NLOS anchors (1,3,4)", "all"})
-    order.emplace_back(g);
+  for (const std::string& g : {std::string("tag responders"), los_group, nlos_group,
+                               std::string("all")})
+    order.push_back(g);
   for (const std::string& g : order) {
     const Stats s = stats_of(err[g], gated[g]);
     std::printf("%-22s %5zu %5zu %8.3f %8.3f %8.3f %8.3f %5.1f%% %8.3f %8.3f\n", g.c_str(), s.n,
@@ -231,42 +205,6 @@ struct RangesArgs {
 
 /// The acceptance of the recomputation (issue 6): every row within this of the file's `range`.
 constexpr double kRecomputeTol_m = 5e-3;
-
-/// Link classes of a pair of nodes, in print order.
-enum class LinkClass { kAnchorAnchor, kTagAnchorLos, kTagAnchorNlos, kTagTagRobots, kTagTagSame };
-constexpr LinkClass kLinkClasses[] = {LinkClass::kAnchorAnchor, LinkClass::kTagAnchorLos,
-                                      LinkClass::kTagAnchorNlos, LinkClass::kTagTagRobots,
-                                      LinkClass::kTagTagSame};
-const char* link_name(LinkClass c) {
-  switch (c) {
-    case LinkClass::kAnchorAnchor: return "anchor-anchor";
-    case LinkClass::kTagAnchorLos: return "tag-anchor LOS (0,2,5)";
-    case LinkClass::kTagAnchorNlos: return "tag-anchor NLOS (1,3,4)";
-    case LinkClass::kTagTagRobots: return "tag-tag, two robots";
-    case LinkClass::kTagTagSame: return "tag-tag, same robot";
-  }
-  return "?";
-}
-LinkClass link_class(const mv::Experiment& e, int a, int b) {
-  const bool aa = e.anchors.count(a) > 0, ba = e.anchors.count(b) > 0;
-  if (aa && ba) return LinkClass::kAnchorAnchor;
-  if (aa || ba) {
-    const int anchor = aa ? a : b;
-    return kNlosAnchors.count(anchor) ? LinkClass::kTagAnchorNlos : LinkClass::kTagAnchorLos;
-  }
-  const auto ta = e.tags.find(a), tb = e.tags.find(b);
-  const bool same =
-      ta != e.tags.end() && tb != e.tags.end() && ta->second.robot == tb->second.robot;
-  return same ? LinkClass::kTagTagSame : LinkClass::kTagTagRobots;
-}
-
-/// The q-quantile (0..1) of v, by nearest rank.
-double quantile(std::vector<double> v, double q) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  const double pos = q * static_cast<double>(v.size() - 1);
-  return v[static_cast<std::size_t>(std::ceil(pos))];
-}
 
 nlohmann::json matrix_json(const Eigen::MatrixXd& m, const mv::EpochMatrices& ep, bool masked) {
   nlohmann::json rows = nlohmann::json::array();
@@ -373,7 +311,7 @@ int run_ranges(const RangesArgs& a) {
               "%.0f mm\n",
               mv::kDevkitSpeedOfLight_mps, dev_mm.size(),
               dev_mm.empty() ? 0.0 : *std::max_element(dev_mm.begin(), dev_mm.end()),
-              quantile(dev_mm, 0.99), median_of(dev_mm), within, e.ranges.size(),
+              uwb::quantile(dev_mm, 0.99), uwb::median(dev_mm), within, e.ranges.size(),
               1e3 * kRecomputeTol_m);
   std::printf("wraps unwrapped: %zu in %zu rows", wraps, wrapped_rows.size());
   for (std::size_t i = 0; i < wrapped_rows.size(); ++i)
@@ -383,10 +321,10 @@ int run_ranges(const RangesArgs& a) {
               uwb::kSpeedOfLight_mps,
               dev_vacuum_mm.empty() ? 0.0
                                     : *std::max_element(dev_vacuum_mm.begin(), dev_vacuum_mm.end()),
-              median_of(dev_vacuum_mm));
+              uwb::median(dev_vacuum_mm));
 
   // 2. The range error against the mocap truth (lever arms), per link type.
-  std::map<LinkClass, std::vector<double>> err;
+  std::map<mv::LinkClass, std::vector<double>> err;
   std::vector<double> err_all;
   double gt_dev_max = 0;
   std::size_t no_truth = 0;
@@ -399,7 +337,7 @@ int run_ranges(const RangesArgs& a) {
     }
     const double truth = (*pa - *pb).norm();
     if (r.gt_range_m) gt_dev_max = std::max(gt_dev_max, std::abs(truth - *r.gt_range_m));
-    err[link_class(e, r.initiator, r.responder)].push_back(r.range_m - truth);
+    err[mv::link_class(e, r.initiator, r.responder)].push_back(r.range_m - truth);
     err_all.push_back(r.range_m - truth);
   }
   std::printf("\nrange error = range - mocap truth at `timestamp` [m] (%zu without mocap; truth "
@@ -413,22 +351,22 @@ int run_ranges(const RangesArgs& a) {
                 s.median, s.rsigma,
                 s.n ? 100.0 * static_cast<double>(s.outliers) / static_cast<double>(s.n) : 0.0);
   };
-  for (LinkClass c : kLinkClasses) print_stats(link_name(c), err[c]);
+  for (mv::LinkClass c : mv::kLinkClasses) print_stats(mv::link_name(e, c).c_str(), err[c]);
   print_stats("all", err_all);
 
   // 3. The per-epoch distance matrices and how complete they are.
   const mv::DistanceMatrices dm = mv::build_distance_matrices(e, mo);
   const Eigen::Index n = static_cast<Eigen::Index>(dm.nodes.size());
-  std::map<LinkClass, std::size_t> possible, ever, present_sum, epochs_with;
+  std::map<mv::LinkClass, std::size_t> possible, ever, present_sum, epochs_with;
   std::set<std::pair<Eigen::Index, Eigen::Index>> seen_pairs;
   std::size_t nonempty = 0, connected = 0, tags3 = 0, full_truth = 0, max_links = 0;
   std::vector<double> smear;
   for (Eigen::Index i = 0; i < n; ++i)
     for (Eigen::Index j = i + 1; j < n; ++j)
-      ++possible[link_class(e, dm.nodes[static_cast<std::size_t>(i)],
+      ++possible[mv::link_class(e, dm.nodes[static_cast<std::size_t>(i)],
                             dm.nodes[static_cast<std::size_t>(j)])];
   for (const mv::EpochMatrices& ep : dm.epochs) {
-    std::map<LinkClass, std::size_t> here;
+    std::map<mv::LinkClass, std::size_t> here;
     // Union-find over the measured links: is every node reached?
     std::vector<Eigen::Index> root(static_cast<std::size_t>(n));
     std::iota(root.begin(), root.end(), Eigen::Index{0});
@@ -439,7 +377,7 @@ int run_ranges(const RangesArgs& a) {
     for (Eigen::Index i = 0; i < n; ++i)
       for (Eigen::Index j = i + 1; j < n; ++j) {
         if (!ep.mask(i, j)) continue;
-        const LinkClass c = link_class(e, dm.nodes[static_cast<std::size_t>(i)],
+        const mv::LinkClass c = mv::link_class(e, dm.nodes[static_cast<std::size_t>(i)],
                                        dm.nodes[static_cast<std::size_t>(j)]);
         ++here[c];
         seen_pairs.emplace(i, j);
@@ -464,7 +402,7 @@ int run_ranges(const RangesArgs& a) {
     }
   }
   for (const auto& [i, j] : seen_pairs)
-    ++ever[link_class(e, dm.nodes[static_cast<std::size_t>(i)],
+    ++ever[mv::link_class(e, dm.nodes[static_cast<std::size_t>(i)],
                       dm.nodes[static_cast<std::size_t>(j)])];
   const double ne = static_cast<double>(std::max<std::size_t>(dm.epochs.size(), 1));
   std::printf("\ndistance matrices: %zu epochs of %.3g s (%s of each pair's ranges), %zu nodes "
@@ -475,9 +413,9 @@ int run_ranges(const RangesArgs& a) {
   std::printf("%-24s %8s %8s %14s %14s\n", "link", "possible", "measured", "links/epoch",
               "epochs with 1+");
   std::size_t total_present = 0;
-  for (LinkClass c : kLinkClasses) {
+  for (mv::LinkClass c : mv::kLinkClasses) {
     total_present += present_sum[c];
-    std::printf("%-24s %8zu %8zu %14.3f %13.1f%%\n", link_name(c), possible[c], ever[c],
+    std::printf("%-24s %8zu %8zu %14.3f %13.1f%%\n", mv::link_name(e, c).c_str(), possible[c], ever[c],
                 static_cast<double>(present_sum[c]) / ne,
                 100.0 * static_cast<double>(epochs_with[c]) / ne);
   }
@@ -509,100 +447,23 @@ struct RelativeArgs {
   bool lenient = false;
 };
 
-// One epoch's map, scored.
+// One epoch's map (uwb::relative::map_and_score on io::miluv::epoch_graph), scored.
 struct EpochScore {
   double t_mid_s = 0;
-  int links_measured = 0, links_added = 0, nodes = 0;
-  uwb::SolveStatus status = uwb::SolveStatus::kInvalidInput;
-  double stress = 0;
-  int iterations = 0;
-  double rmse_m = 0, rmse_tags_m = 0;  // after the best rigid motion (reflection allowed)
-  bool scored = false;
+  int links_measured = 0, links_added = 0;
+  uwb::relative::MapScore map;
 };
 
 template <int D>
 EpochScore map_epoch(const mv::Experiment& e, const mv::DistanceMatrices& dm,
                      const mv::EpochMatrices& ep, const RelativeArgs& a) {
-  EpochScore sc;
-  sc.t_mid_s = ep.t_mid_s;
-  const int n = static_cast<int>(dm.nodes.size());
-  Eigen::MatrixXd range = ep.measured_m, w = Eigen::MatrixXd::Zero(n, n);
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j)
-      if (ep.mask(i, j)) w(i, j) = 1;
-  sc.links_measured = static_cast<int>(ep.links());
-  auto add = [&](int i, int j, double d) {
-    if (w(i, j) > 0) return;
-    range(i, j) = range(j, i) = d;
-    w(i, j) = w(j, i) = 1;
-    ++sc.links_added;
-  };
-  for (int i = 0; i < n; ++i)
-    for (int j = i + 1; j < n; ++j) {
-      const int a_id = dm.nodes[static_cast<std::size_t>(i)];
-      const int b_id = dm.nodes[static_cast<std::size_t>(j)];
-      const bool ai = static_cast<std::size_t>(i) < dm.n_anchors;
-      const bool bj = static_cast<std::size_t>(j) < dm.n_anchors;
-      if (a.anchor_links && ai && bj)
-        add(i, j, (e.anchors.at(a_id) - e.anchors.at(b_id)).norm());
-      if (a.lever_links && !ai && !bj) {
-        const auto& ta = e.tags.at(a_id);
-        const auto& tb = e.tags.at(b_id);
-        if (ta.robot == tb.robot) add(i, j, (ta.body_p_tag - tb.body_p_tag).norm());
-      }
-    }
-  // Only nodes with a link take part (the others have no information in this epoch).
-  std::vector<int> keep;
-  for (int i = 0; i < n; ++i)
-    if (w.row(i).sum() > 0) keep.push_back(i);
-  const int k = static_cast<int>(keep.size());
-  sc.nodes = k;
-  Eigen::MatrixXd r2(k, k), w2(k, k);
-  for (int i = 0; i < k; ++i)
-    for (int j = 0; j < k; ++j) {
-      r2(i, j) = range(keep[static_cast<std::size_t>(i)], keep[static_cast<std::size_t>(j)]);
-      w2(i, j) = w(keep[static_cast<std::size_t>(i)], keep[static_cast<std::size_t>(j)]);
-    }
-  if (k < D + 1) {
-    sc.status = uwb::SolveStatus::kTooFewMeasurements;
-    return sc;
-  }
-  uwb::relative::SmacofOptions so;
-  so.max_iterations = 3000;
-  const uwb::relative::Embedding<D> emb = uwb::relative::smacof<D>(r2, w2, so);
-  sc.status = emb.status;
-  sc.stress = emb.stress;
-  sc.iterations = emb.iterations;
-  if (!uwb::usable(emb.status)) return sc;
-  // Score against the mocap: the best rigid motion (with reflection) of the map onto the truth.
-  uwb::relative::Points<D> truth(D, k);
-  uwb::VecX wt = uwb::VecX::Zero(k);
-  for (int i = 0; i < k; ++i) {
-    const int node = keep[static_cast<std::size_t>(i)];
-    truth.col(i) = ep.truth_p_world.col(node).template head<D>();
-    wt(i) = ep.truth_valid(node) ? 1.0 : 0.0;
-  }
-  uwb::relative::ProcrustesOptions po;
-  po.allow_reflection = true;
-  const auto al = uwb::relative::align_procrustes<D>(emb.points, truth, wt, po);
-  if (!uwb::usable(al.status)) return sc;
-  const uwb::relative::Points<D> mapped = al.dst_T_src.apply(emb.points);
-  double e2 = 0, e2t = 0;
-  int nv = 0, nt = 0;
-  for (int i = 0; i < k; ++i) {
-    if (wt(i) == 0) continue;
-    const double d2 = (mapped.col(i) - truth.col(i)).squaredNorm();
-    e2 += d2;
-    ++nv;
-    if (static_cast<std::size_t>(keep[static_cast<std::size_t>(i)]) >= dm.n_anchors) {
-      e2t += d2;
-      ++nt;
-    }
-  }
-  sc.rmse_m = std::sqrt(e2 / std::max(nv, 1));
-  sc.rmse_tags_m = nt ? std::sqrt(e2t / nt) : 0;
-  sc.scored = true;
-  return sc;
+  const mv::EpochGraph g =
+      mv::epoch_graph(e, dm, ep, {.lever_arms = a.lever_links, .anchor_anchor = a.anchor_links});
+  std::vector<bool> valid(static_cast<std::size_t>(ep.truth_valid.size()));
+  for (std::size_t i = 0; i < valid.size(); ++i) valid[i] = ep.truth_valid(static_cast<Eigen::Index>(i));
+  const uwb::relative::Points<D> truth = ep.truth_p_world.topRows(D);
+  return {ep.t_mid_s, g.links_measured, g.links_added,
+          uwb::relative::map_and_score<D>(g.range_m, g.weight, truth, valid, g.is_tag)};
 }
 
 int run_relative(const RelativeArgs& a) {
@@ -627,20 +488,12 @@ int run_relative(const RelativeArgs& a) {
   std::map<std::string, int> by_status;
   std::vector<double> rm, rt;
   for (const auto& s : scores) {
-    ++by_status[std::string(uwb::to_string(s.status))];
-    if (s.scored) {
-      rm.push_back(s.rmse_m);
-      rt.push_back(s.rmse_tags_m);
+    ++by_status[std::string(uwb::to_string(s.map.status))];
+    if (s.map.scored) {
+      rm.push_back(s.map.rmse_m);
+      rt.push_back(s.map.rmse_group_m);
     }
   }
-  auto med = [](std::vector<double> v) {
-    if (v.empty()) return 0.0;
-    std::sort(v.begin(), v.end());
-    return v[v.size() / 2];
-  };
-  auto mean = [](const std::vector<double>& v) {
-    return v.empty() ? 0.0 : std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
-  };
   std::printf("miluv relative %s: %zu ranges, %zu nodes (%zu anchors), %zu epochs of %.3g s, "
               "%d-D SMACOF; added links: %s%s\n",
               a.experiment.c_str(), e.ranges.size(), dm.nodes.size(), dm.n_anchors,
@@ -651,16 +504,16 @@ int run_relative(const RelativeArgs& a) {
   std::printf("\n  relative-position error after the best rigid motion (map aligned to mocap "
               "for scoring only), over %zu scored epochs: all nodes RMSE mean %.3f m, median "
               "%.3f m; tags only mean %.3f m, median %.3f m\n",
-              rm.size(), mean(rm), med(rm), mean(rt), med(rt));
+              rm.size(), uwb::mean(rm), uwb::median(rm), uwb::mean(rt), uwb::median(rt));
   if (!a.out.empty()) {
     std::ofstream f(a.out);
     f << "t_mid_s,nodes,links_measured,links_added,status,stress_m2,iterations,rmse_m,"
          "rmse_tags_m\n";
     for (const auto& s : scores)
-      f << s.t_mid_s << ',' << s.nodes << ',' << s.links_measured << ',' << s.links_added << ','
-        << uwb::to_string(s.status) << ',' << s.stress << ',' << s.iterations << ','
-        << (s.scored ? std::to_string(s.rmse_m) : std::string()) << ','
-        << (s.scored ? std::to_string(s.rmse_tags_m) : std::string()) << '\n';
+      f << s.t_mid_s << ',' << s.map.nodes << ',' << s.links_measured << ',' << s.links_added
+        << ',' << uwb::to_string(s.map.status) << ',' << s.map.stress << ',' << s.map.iterations
+        << ',' << (s.map.scored ? std::to_string(s.map.rmse_m) : std::string()) << ','
+        << (s.map.scored ? std::to_string(s.map.rmse_group_m) : std::string()) << '\n';
     if (!f) throw uwb::io::InputError(a.out, 0, "", "cannot write").with_kind("io");
     std::printf("  wrote %s\n", a.out.c_str());
   }

@@ -354,6 +354,8 @@ Experiment read_experiment(const fs::path& dir, const std::optional<fs::path>& d
   e.dir = dir;
   const fs::path d = fs::absolute(dir).lexically_normal();
   const fs::path leaf = d.filename().empty() ? d.parent_path() : d;
+  e.name = leaf.filename().string();
+  e.nlos_anchors = nlos_anchors(e.name);
   const fs::path cfg = devkit_config ? *devkit_config : leaf.parent_path() / "devkit" / "config";
   e.constellation = read_constellation(cfg / "experiments.csv", leaf.filename().string());
   e.anchors = read_anchors(cfg / "uwb" / "anchors.yaml", e.constellation);
@@ -426,6 +428,91 @@ std::optional<Vec3> node_position(const Experiment& e, int id, double t_s, doubl
   const auto pose = pose_at(m->second, t_s, max_gap_s);
   if (!pose) return std::nullopt;
   return Vec3(pose->p_world + pose->world_q_body * tag->second.body_p_tag);
+}
+
+std::set<int> nlos_anchors(const std::string& experiment) {
+  // The data README (miluv section): anchors 1, 3 and 4 behind styrofoam, plastic and wood.
+  if (experiment == "cirObstacles_3_random_0") return {1, 3, 4};
+  return {};
+}
+
+LinkClass link_class(const Experiment& e, int a, int b) {
+  const bool aa = e.anchors.count(a) > 0, ba = e.anchors.count(b) > 0;
+  if (aa && ba) return LinkClass::kAnchorAnchor;
+  if (aa || ba) {
+    const int anchor = aa ? a : b;
+    return e.nlos_anchors.count(anchor) ? LinkClass::kTagAnchorNlos : LinkClass::kTagAnchorLos;
+  }
+  const auto ta = e.tags.find(a), tb = e.tags.find(b);
+  const bool same =
+      ta != e.tags.end() && tb != e.tags.end() && ta->second.robot == tb->second.robot;
+  return same ? LinkClass::kTagTagSame : LinkClass::kTagTagRobots;
+}
+
+std::string anchor_list(const Experiment& e, bool nlos) {
+  std::string out;
+  for (const auto& [id, p] : e.anchors) {
+    if ((e.nlos_anchors.count(id) > 0) != nlos) continue;
+    if (!out.empty()) out += ',';
+    out += std::to_string(id);
+  }
+  return out;
+}
+
+std::string link_name(const Experiment& e, LinkClass c) {
+  switch (c) {
+    case LinkClass::kAnchorAnchor: return "anchor-anchor";
+    case LinkClass::kTagAnchorLos: return "tag-anchor LOS (" + anchor_list(e, false) + ")";
+    case LinkClass::kTagAnchorNlos: return "tag-anchor NLOS (" + anchor_list(e, true) + ")";
+    case LinkClass::kTagTagRobots: return "tag-tag, two robots";
+    case LinkClass::kTagTagSame: return "tag-tag, same robot";
+  }
+  return "?";
+}
+
+std::optional<double> lever_arm_distance_m(const Experiment& e, int a, int b) {
+  const auto ta = e.tags.find(a), tb = e.tags.find(b);
+  if (ta == e.tags.end() || tb == e.tags.end() || ta->second.robot != tb->second.robot)
+    return std::nullopt;
+  return (ta->second.body_p_tag - tb->second.body_p_tag).norm();
+}
+
+std::optional<double> anchor_distance_m(const Experiment& e, int a, int b) {
+  const auto pa = e.anchors.find(a), pb = e.anchors.find(b);
+  if (pa == e.anchors.end() || pb == e.anchors.end()) return std::nullopt;
+  return (pa->second - pb->second).norm();
+}
+
+EpochGraph epoch_graph(const Experiment& e, const DistanceMatrices& dm, const EpochMatrices& ep,
+                       const KnownLinks& known) {
+  const int n = static_cast<int>(dm.nodes.size());
+  EpochGraph g;
+  g.range_m = ep.measured_m;
+  g.weight = Eigen::MatrixXd::Zero(n, n);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      if (ep.mask(i, j)) g.weight(i, j) = 1;
+  g.links_measured = static_cast<int>(ep.links());
+  const auto add = [&](int i, int j, double d) {
+    if (g.weight(i, j) > 0) return;
+    g.range_m(i, j) = g.range_m(j, i) = d;
+    g.weight(i, j) = g.weight(j, i) = 1;
+    ++g.links_added;
+  };
+  g.is_tag.resize(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) g.is_tag[static_cast<std::size_t>(i)] = static_cast<std::size_t>(i) >= dm.n_anchors;
+  for (int i = 0; i < n; ++i)
+    for (int j = i + 1; j < n; ++j) {
+      const int a = dm.nodes[static_cast<std::size_t>(i)];
+      const int b = dm.nodes[static_cast<std::size_t>(j)];
+      const bool ai = !g.is_tag[static_cast<std::size_t>(i)];
+      const bool bj = !g.is_tag[static_cast<std::size_t>(j)];
+      if (known.anchor_anchor && ai && bj)
+        if (const auto d = anchor_distance_m(e, a, b)) add(i, j, *d);
+      if (known.lever_arms && !ai && !bj)
+        if (const auto d = lever_arm_distance_m(e, a, b)) add(i, j, *d);
+    }
+  return g;
 }
 
 std::string MatrixOptions::validate() const {

@@ -46,6 +46,7 @@
 #include <filesystem>
 #include <map>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -178,11 +179,19 @@ std::map<int, TagArm> read_tags(const std::filesystem::path& path);
 std::string read_constellation(const std::filesystem::path& experiments_csv,
                                const std::string& experiment);
 
+/// Anchors whose links are NLoS in `experiment` (a fact of the dataset, not in its files): in
+/// cirObstacles_3_random_0, anchors 1, 3 and 4 stood behind obstacles (styrofoam, plastic,
+/// wood; the data README, miluv section). Empty for any other experiment: we do not know its
+/// set (experiments.csv only says whether it had obstacles).
+std::set<int> nlos_anchors(const std::string& experiment);
+
 /// A whole experiment folder, with the devkit configuration.
 struct Experiment {
   std::filesystem::path dir;
+  std::string name;            ///< the folder's name (e.g. cirObstacles_3_random_0)
   std::string constellation;
   std::map<int, Vec3> anchors;
+  std::set<int> nlos_anchors;  ///< nlos_anchors(name)
   std::map<int, TagArm> tags;
   std::map<std::string, std::vector<Pose>> mocap;  ///< robot -> poses
   /// Every robot's file, one row per (listener, exchange), sorted by t_exchange_s.
@@ -206,6 +215,37 @@ Experiment read_experiment(const std::filesystem::path& dir,
 /// empty when the id is unknown or the mocap has no pose then (pose_at with `max_gap_s`).
 std::optional<Vec3> node_position(const Experiment& e, int id, double t_s,
                                   double max_gap_s = 0.1);
+
+/// What kind of link joins two nodes of an experiment, in print order.
+enum class LinkClass {
+  kAnchorAnchor,   ///< two anchors (never ranged in MILUV: the anchors only respond)
+  kTagAnchorLos,   ///< a tag and an anchor not in Experiment::nlos_anchors
+  kTagAnchorNlos,  ///< a tag and an anchor behind an obstacle
+  kTagTagRobots,   ///< tags of two robots
+  kTagTagSame,     ///< the two tags of one robot (never ranged: a fixed lever-arm distance)
+};
+inline constexpr LinkClass kLinkClasses[] = {LinkClass::kAnchorAnchor, LinkClass::kTagAnchorLos,
+                                             LinkClass::kTagAnchorNlos, LinkClass::kTagTagRobots,
+                                             LinkClass::kTagTagSame};
+
+/// The class of the link between nodes `a` and `b` (anchor or tag ids of `e`).
+LinkClass link_class(const Experiment& e, int a, int b);
+
+/// A printable name: "anchor-anchor", "tag-anchor LOS (0,2,5)" (the experiment's LoS and NLoS
+/// anchor ids in brackets), "tag-anchor NLOS (1,3,4)", "tag-tag, two robots",
+/// "tag-tag, same robot".
+std::string link_name(const Experiment& e, LinkClass c);
+
+/// The anchor ids of `e` in or out of its NLoS set, as "1,3,4".
+std::string anchor_list(const Experiment& e, bool nlos);
+
+/// The rigid distance between the two antennas of one robot, from the lever arms of tags.yaml
+/// (|body_p_a - body_p_b|), or empty when `a`, `b` are not tags of the same robot.
+std::optional<double> lever_arm_distance_m(const Experiment& e, int a, int b);
+
+/// The surveyed distance between two anchors of the constellation, or empty when `a` or `b` is
+/// not one.
+std::optional<double> anchor_distance_m(const Experiment& e, int a, int b);
 
 /// How build_distance_matrices cuts the run and reduces a window's ranges.
 struct MatrixOptions {
@@ -254,5 +294,26 @@ struct DistanceMatrices {
 /// Cuts e.ranges into epochs and reduces each pair's ranges (the file's calibrated `range`).
 /// Precondition: o.validate() is empty (UWB_CHECK).
 DistanceMatrices build_distance_matrices(const Experiment& e, const MatrixOptions& o = {});
+
+/// Which known distances (facts of the set-up, not ranges) an epoch's graph adds to its
+/// measured links.
+struct KnownLinks {
+  bool lever_arms = true;        ///< the two tags of each robot (lever_arm_distance_m)
+  bool anchor_anchor = false;    ///< the surveyed anchor-anchor distances (anchor_distance_m)
+};
+
+/// One epoch's graph for a relative map: the measured links plus the known ones where no
+/// range was measured; node i is DistanceMatrices::nodes[i].
+struct EpochGraph {
+  Eigen::MatrixXd range_m;       ///< symmetric; 0 where weight is 0
+  Eigen::MatrixXd weight;        ///< 1 = link present, 0 = missing
+  int links_measured = 0;        ///< pairs with a range (EpochMatrices::links())
+  int links_added = 0;           ///< pairs filled from KnownLinks
+  std::vector<bool> is_tag;      ///< per node: a tag (else an anchor)
+};
+
+/// The graph of epoch `ep` of `dm` (built from `e`) with the `known` distances added.
+EpochGraph epoch_graph(const Experiment& e, const DistanceMatrices& dm, const EpochMatrices& ep,
+                       const KnownLinks& known = {});
 
 }  // namespace uwb::io::miluv
