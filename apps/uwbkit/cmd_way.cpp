@@ -262,7 +262,9 @@ int run_way(const WayArgs& a) {
       {"epochs",
        {{"total", n_epochs},
         {"ok", n_ok},
+        {"ambiguous_flip", sc.epochs.ambiguous_flip},
         {"degenerate", sc.epochs.degenerate},
+        {"not_rigid", sc.epochs.not_rigid},
         {"too_few", sc.epochs.too_few},
         {"other", sc.epochs.other}}},
       {"frame",
@@ -298,10 +300,12 @@ int run_way(const WayArgs& a) {
               "(n-1)^2) = %.3f Hz (Delta = %g ms)\n",
               rounds.measured_hz, static_cast<std::size_t>(rounds.complete), f_eq,
               1000 * c.options().slot_s);
-  std::printf("  epochs of %d round%s (%.3g s): %d, ok %d, degenerate %d, too few %d; heading "
+  std::printf("  epochs of %d round%s (%.3g s): %d, ok %d, ambiguous-flip %d, "
+              "degenerate-geometry %d, not-rigid %d, too-few-measurements %d; heading "
               "fixed at epoch %d, flip resolved at epoch %d (%s)\n",
               c.options().rounds_per_epoch, c.options().rounds_per_epoch == 1 ? "" : "s",
-              c.epoch_s(), n_epochs, n_ok, sc.epochs.degenerate, sc.epochs.too_few,
+              c.epoch_s(), n_epochs, n_ok, sc.epochs.ambiguous_flip, sc.epochs.degenerate,
+              sc.epochs.not_rigid, sc.epochs.too_few,
               sc.heading_epoch, sc.flip_epoch,
               sc.flip_epoch < 0 ? "never" : sc.flip_correct ? "correct" : "WRONG: mirror map");
   std::printf("  error after the evaluation fit (RMS over ok epochs):");

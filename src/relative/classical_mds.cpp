@@ -180,7 +180,7 @@ Embedding<D> classical_mds_incomplete(const MatX& range_m, const MatX& weight,
   for (int k = 0; k < n; ++k)
     for (int j = 0; j < n; ++j)
       for (int i = 0; i < n; ++i) sp(i, j) = std::min(sp(i, j), sp(i, k) + sp(k, j));
-  if (!sp.allFinite()) return failed<D>(n, SolveStatus::kTooFewMeasurements);
+  if (!sp.allFinite()) return failed<D>(n, SolveStatus::kNotRigid);  // disconnected
   const MatX sym = 0.5 * (sp + sp.transpose());
   Embedding<D> e = classical_core<D>(sym, false, MatX(), opts);
   e.stress = raw_stress<D>(range_m, weight, e.points);  // on the present links only

@@ -26,7 +26,7 @@ FlipDecision decide_flip(const Vec2& p0, const Vec2& p1, const Vec2& p2, Turn kn
   }
   if ((p1 - p0).norm() < opts.min_step_m || (p2 - p1).norm() < opts.min_step_m ||
       std::abs(d.turn_rad) < opts.min_turn_rad) {
-    d.status = SolveStatus::kDegenerateGeometry;
+    d.status = SolveStatus::kAmbiguousFlip;
     return d;
   }
   const bool map_ccw = d.turn_rad > 0;

@@ -193,9 +193,9 @@ Embedding<D> smacof(const MatX& range_m, const MatX& weight, const SmacofOptions
   if (n < D + 1) return failed<D>(n, SolveStatus::kTooFewMeasurements);
   if (!complete) {
     if (!links_connected(weight, n) || !underdetermined_nodes<D>(weight, n).empty())
-      return failed<D>(n, SolveStatus::kTooFewMeasurements);
+      return failed<D>(n, SolveStatus::kNotRigid);
     if (opts.check_rigidity && !globally_rigid<D>(weight, n))
-      return failed<D>(n, SolveStatus::kTooFewMeasurements);
+      return failed<D>(n, SolveStatus::kNotRigid);
   }
 
   Points<D> start;

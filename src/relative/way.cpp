@@ -229,7 +229,7 @@ WayEpoch Way::push(const WayInput& in) {
       if (d.flip) out_R_w_.row(1) = -out_R_w_.row(1);
     }
   }
-  return output(flip_resolved_ ? map.status : SolveStatus::kDegenerateGeometry);
+  return output(flip_resolved_ ? map.status : SolveStatus::kAmbiguousFlip);
 }
 
 }  // namespace uwb::relative

@@ -118,8 +118,12 @@ WayTableRow summarize_way_trials(double sigma_rho_m, std::span<const WayTrial> v
   s.trials = static_cast<std::int64_t>(v.size());
   std::vector<double> e[kWayTableStatic][2], f2[kWayTableStatic], p2[2];
   for (const WayTrial& t : v) {
+    if (t.status == SolveStatus::kAmbiguousFlip) {
+      ++s.no_turn;
+      continue;
+    }
     if (t.status == SolveStatus::kDegenerateGeometry) {
-      ++(t.no_map ? s.degenerate : s.no_turn);
+      ++(t.no_map ? s.degenerate : s.other);
       continue;
     }
     if (t.status == SolveStatus::kTooFewMeasurements) {

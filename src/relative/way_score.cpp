@@ -85,6 +85,8 @@ WayScore score_way(const std::vector<WayEpoch>& outs,
       case SolveStatus::kMaxIterations: ++s.epochs.ok; break;
       case SolveStatus::kDegenerateGeometry: ++s.epochs.degenerate; break;
       case SolveStatus::kTooFewMeasurements: ++s.epochs.too_few; break;
+      case SolveStatus::kNotRigid: ++s.epochs.not_rigid; break;
+      case SolveStatus::kAmbiguousFlip: ++s.epochs.ambiguous_flip; break;
       default: ++s.epochs.other;
     }
   }

@@ -117,7 +117,7 @@ assert len(r) == 8 and sum(r) / len(r) < 1.0, r
 print(f"relative 2-D + anchor links: mean RMSE {sum(r) / len(r):.3f} m over {len(r)} epochs")
 PY
 "$uwbkit" miluv relative --data "$src/../shared/data/miluv" --epoch 10 > "$work/rel3.txt" || true
-grep -q "epochs by status: too-few-measurements 8$" "$work/rel3.txt" \
+grep -q "epochs by status: not-rigid 8$" "$work/rel3.txt" \
   || { cat "$work/rel3.txt"; fail "relative 3-D ranges only: non-rigid epochs not reported"; }
 set +e
 "$uwbkit" miluv relative --data "$src/../shared/data/miluv" --dim 4 > /dev/null 2> "$work/err"; rc=$?

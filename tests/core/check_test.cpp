@@ -28,7 +28,8 @@ TEST(Constants, DwTick) {
 TEST(Status, RoundTripNames) {
   for (auto s : {SolveStatus::kOk, SolveStatus::kMaxIterations, SolveStatus::kDegenerateGeometry,
                  SolveStatus::kTooFewMeasurements, SolveStatus::kDiverged,
-                 SolveStatus::kInvalidInput, SolveStatus::kStalled, SolveStatus::kInconsistent}) {
+                 SolveStatus::kInvalidInput, SolveStatus::kStalled, SolveStatus::kInconsistent,
+                 SolveStatus::kNotRigid, SolveStatus::kAmbiguousFlip}) {
     SolveStatus back;
     ASSERT_TRUE(parse_status(to_string(s), back));
     EXPECT_EQ(back, s);
@@ -37,6 +38,10 @@ TEST(Status, RoundTripNames) {
   EXPECT_EQ(to_string(SolveStatus::kInconsistent), "inconsistent");
   EXPECT_FALSE(usable(SolveStatus::kStalled));
   EXPECT_FALSE(usable(SolveStatus::kInconsistent));
+  EXPECT_EQ(to_string(SolveStatus::kNotRigid), "not-rigid");
+  EXPECT_EQ(to_string(SolveStatus::kAmbiguousFlip), "ambiguous-flip");
+  EXPECT_FALSE(usable(SolveStatus::kNotRigid));
+  EXPECT_FALSE(usable(SolveStatus::kAmbiguousFlip));
   EXPECT_TRUE(usable(SolveStatus::kOk));
   EXPECT_TRUE(usable(SolveStatus::kMaxIterations));
   SolveStatus dummy;

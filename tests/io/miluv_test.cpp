@@ -517,4 +517,84 @@ TEST(MiluvMatrices, MeanReduceAndEmptyEpochs) {
   EXPECT_EQ(none.ranges_before_t0, e.ranges.size());
 }
 
+// The dataset's facts (io::miluv): the NLoS anchors, link classes, lever arms and the known
+// distances an epoch's graph adds.
+Experiment synthetic_experiment() {
+  Experiment e;
+  e.name = "cirObstacles_3_random_0";
+  e.nlos_anchors = nlos_anchors(e.name);
+  for (int k = 0; k < 6; ++k) e.anchors[k] = Vec3(k, 0, 1);
+  e.tags[10] = {"ifo001", Vec3(0.2, 0, 0)};
+  e.tags[11] = {"ifo001", Vec3(-0.1, 0, 0)};
+  e.tags[20] = {"ifo002", Vec3(0.2, 0, 0)};
+  return e;
+}
+
+TEST(MiluvFacts, NlosAnchorsAndLinkClasses) {
+  EXPECT_EQ(nlos_anchors("cirObstacles_3_random_0"), (std::set<int>{1, 3, 4}));
+  EXPECT_TRUE(nlos_anchors("default_3_zigzag_0").empty());  // not known: none assumed
+  const Experiment e = synthetic_experiment();
+  EXPECT_EQ(link_class(e, 0, 5), LinkClass::kAnchorAnchor);
+  EXPECT_EQ(link_class(e, 10, 2), LinkClass::kTagAnchorLos);
+  EXPECT_EQ(link_class(e, 3, 20), LinkClass::kTagAnchorNlos);
+  EXPECT_EQ(link_class(e, 10, 11), LinkClass::kTagTagSame);
+  EXPECT_EQ(link_class(e, 11, 20), LinkClass::kTagTagRobots);
+  EXPECT_EQ(anchor_list(e, false), "0,2,5");
+  EXPECT_EQ(anchor_list(e, true), "1,3,4");
+  EXPECT_EQ(link_name(e, LinkClass::kTagAnchorLos), "tag-anchor LOS (0,2,5)");
+  EXPECT_EQ(link_name(e, LinkClass::kTagAnchorNlos), "tag-anchor NLOS (1,3,4)");
+  EXPECT_EQ(link_name(e, LinkClass::kTagTagSame), "tag-tag, same robot");
+}
+
+TEST(MiluvFacts, LeverArmAndAnchorDistances) {
+  const Experiment e = synthetic_experiment();
+  ASSERT_TRUE(lever_arm_distance_m(e, 10, 11).has_value());
+  EXPECT_NEAR(*lever_arm_distance_m(e, 10, 11), 0.3, 1e-15);
+  EXPECT_FALSE(lever_arm_distance_m(e, 10, 20).has_value());   // two robots
+  EXPECT_FALSE(lever_arm_distance_m(e, 10, 1).has_value());    // an anchor
+  EXPECT_NEAR(*anchor_distance_m(e, 1, 4), 3.0, 1e-15);
+  EXPECT_FALSE(anchor_distance_m(e, 1, 10).has_value());
+}
+
+TEST(MiluvFacts, EpochGraphAddsOnlyTheAskedKnownDistances) {
+  const Experiment e = synthetic_experiment();
+  DistanceMatrices dm;
+  dm.nodes = {0, 1, 2, 10, 11, 20};
+  dm.n_anchors = 3;
+  EpochMatrices ep;
+  const int n = 6;
+  ep.measured_m = Eigen::MatrixXd::Zero(n, n);
+  ep.mask = Eigen::Matrix<bool, Eigen::Dynamic, Eigen::Dynamic>::Constant(n, n, false);
+  ep.measured_m(0, 3) = ep.measured_m(3, 0) = 2.5;  // anchor 0 - tag 10, measured
+  ep.mask(0, 3) = ep.mask(3, 0) = true;
+  const EpochGraph none = epoch_graph(e, dm, ep, {.lever_arms = false, .anchor_anchor = false});
+  EXPECT_EQ(none.links_measured, 1);
+  EXPECT_EQ(none.links_added, 0);
+  EXPECT_EQ(none.weight.sum(), 2.0);
+  EXPECT_EQ(none.is_tag, (std::vector<bool>{false, false, false, true, true, true}));
+  const EpochGraph lever = epoch_graph(e, dm, ep);  // default: lever arms only
+  EXPECT_EQ(lever.links_added, 1);
+  EXPECT_EQ(lever.weight(3, 4), 1.0);
+  EXPECT_NEAR(lever.range_m(4, 3), *lever_arm_distance_m(e, 10, 11), 1e-15);
+  EXPECT_EQ(lever.weight(3, 5), 0.0);  // tags of two robots: no known distance
+  const EpochGraph both = epoch_graph(e, dm, ep, {.lever_arms = true, .anchor_anchor = true});
+  EXPECT_EQ(both.links_added, 4);  // 3 anchor pairs + 1 lever arm
+  EXPECT_NEAR(both.range_m(0, 2), 2.0, 1e-15);
+  EXPECT_EQ(both.range_m(0, 3), 2.5);  // a measured link is never overwritten
+}
+
+TEST(MiluvFacts, RealExperimentCarriesItsNlosSet) {
+  SKIP_WITHOUT_DATA();
+  const Experiment e = read_experiment(kExp);
+  EXPECT_EQ(e.name, "cirObstacles_3_random_0");
+  EXPECT_EQ(e.nlos_anchors, (std::set<int>{1, 3, 4}));
+  // The lever arms of tags.yaml: each robot's two tags are a fixed distance apart.
+  for (const auto& [a, b] : {std::pair{10, 11}, std::pair{20, 21}, std::pair{30, 31}}) {
+    const auto d = lever_arm_distance_m(e, a, b);
+    ASSERT_TRUE(d.has_value()) << a;
+    EXPECT_GT(*d, 0.1) << a;
+    EXPECT_LT(*d, 1.0) << a;
+  }
+}
+
 }  // namespace

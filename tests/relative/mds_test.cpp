@@ -102,8 +102,8 @@ TEST(ClassicalMds, IncompleteNeedsAConnectedGraph) {
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j)
       if (i != j) w(i, j) = w(i + 3, j + 3) = 1;
-  EXPECT_EQ(classical_mds_incomplete<2>(r, w).status, SolveStatus::kTooFewMeasurements);
-  EXPECT_EQ(smacof<2>(r, w).status, SolveStatus::kTooFewMeasurements);
+  EXPECT_EQ(classical_mds_incomplete<2>(r, w).status, SolveStatus::kNotRigid);
+  EXPECT_EQ(smacof<2>(r, w).status, SolveStatus::kNotRigid);
 }
 
 TEST(Smacof, EqualsClassicalOnCompleteNoiseFreeMatrices) {
@@ -213,7 +213,7 @@ TEST(Smacof, UnderLinkedNodeAndInvalidInput) {
   for (int j = 2; j < 7; ++j) w(0, j) = w(j, 0) = 0;  // node 0 keeps 2 links: a mirror remains
   EXPECT_EQ(underdetermined_nodes<2>(w, 7), std::vector<int>{0});
   const Embedding<2> e = smacof<2>(r, w);
-  EXPECT_EQ(e.status, SolveStatus::kTooFewMeasurements);
+  EXPECT_EQ(e.status, SolveStatus::kNotRigid);
   EXPECT_TRUE(e.points.allFinite());
   MatX w2 = MatX::Ones(7, 7);
   w2.diagonal().setZero();
@@ -250,11 +250,10 @@ TEST(Rigidity, FoldableGraphsAreReportedNotMapped) {
   std::mt19937_64 rng(13);
   print_seed(13);
   const Points<2> truth = random_points<2>(n, 15.0, rng);
-  EXPECT_EQ(smacof<2>(ranges_of<2>(truth), w).status, SolveStatus::kTooFewMeasurements);
+  EXPECT_EQ(smacof<2>(ranges_of<2>(truth), w).status, SolveStatus::kNotRigid);
   SmacofOptions unchecked;
   unchecked.check_rigidity = false;
-  EXPECT_NE(smacof<2>(ranges_of<2>(truth), w, unchecked).status,
-            SolveStatus::kTooFewMeasurements);
+  EXPECT_NE(smacof<2>(ranges_of<2>(truth), w, unchecked).status, SolveStatus::kNotRigid);
   // Linking 2 to 4 makes it 3-connected and redundantly rigid: globally rigid.
   link(2, 4);
   EXPECT_TRUE(globally_rigid<2>(w, n));

@@ -158,9 +158,9 @@ TEST(Flip, DecisionForBothTurnSignsAndBothHandednesses) {
 
 TEST(Flip, NoTurnShortStepOrUnknownTurnIsNotDecided) {
   EXPECT_EQ(decide_flip(Vec2(0, 0), Vec2(1, 0), Vec2(2, 0.01), Turn::kClockwise).status,
-            SolveStatus::kDegenerateGeometry);  // ~0.6 degrees: below min_turn_rad
+            SolveStatus::kAmbiguousFlip);  // ~0.6 degrees: below min_turn_rad
   EXPECT_EQ(decide_flip(Vec2(0, 0), Vec2(0.05, 0), Vec2(0.05, 1), Turn::kClockwise).status,
-            SolveStatus::kDegenerateGeometry);  // 5 cm step: below min_step_m
+            SolveStatus::kAmbiguousFlip);  // 5 cm step: below min_step_m
   EXPECT_EQ(decide_flip(Vec2(0, 0), Vec2(1, 0), Vec2(1, 1), Turn::kUnknown).status,
             SolveStatus::kTooFewMeasurements);
   EXPECT_EQ(decide_flip(Vec2(0, 0), Vec2(1, 0), Vec2(std::nan(""), 1), Turn::kClockwise).status,

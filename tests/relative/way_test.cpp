@@ -92,13 +92,13 @@ TEST(Way, NoiseFreeLeftAndRightTurnsRecoverTheMapAndThePath) {
       const Scenario sc = make_scenario(5, {turn, -0.4, 1.3}, 1.0, rng);
       Way way(6);
       const WayEpoch e0 = way.push(input_of(sc, 0, Turn::kUnknown));
-      EXPECT_EQ(e0.status, SolveStatus::kDegenerateGeometry);  // no step yet
+      EXPECT_EQ(e0.status, SolveStatus::kAmbiguousFlip);  // no step yet
       EXPECT_FALSE(e0.heading_fixed);
       EXPECT_FALSE(e0.flip_resolved);
       EXPECT_EQ(e0.path.size(), 1u);
       EXPECT_LT(e0.p_node0.col(0).norm(), 1e-12);  // node 0 at the origin
       const WayEpoch e1 = way.push(input_of(sc, 1, Turn::kUnknown));
-      EXPECT_EQ(e1.status, SolveStatus::kDegenerateGeometry);  // no turn yet
+      EXPECT_EQ(e1.status, SolveStatus::kAmbiguousFlip);  // no turn yet
       EXPECT_TRUE(e1.heading_fixed);
       EXPECT_FALSE(e1.flip_resolved);
       // Up to the flip, the first step lies on the x-axis already.
@@ -148,8 +148,8 @@ TEST(Way, StraightWalkOrUnknownTurnNeverResolves) {
   for (int k = 0; k < 5; ++k) {
     const WayEpoch ea = a.push(input_of(straight, k, Turn::kCounterClockwise));
     const WayEpoch eb = b.push(input_of(turning, k, Turn::kUnknown));
-    EXPECT_EQ(ea.status, SolveStatus::kDegenerateGeometry) << k;
-    EXPECT_EQ(eb.status, SolveStatus::kDegenerateGeometry) << k;
+    EXPECT_EQ(ea.status, SolveStatus::kAmbiguousFlip) << k;
+    EXPECT_EQ(eb.status, SolveStatus::kAmbiguousFlip) << k;
     EXPECT_FALSE(ea.flip_resolved);
     EXPECT_FALSE(eb.flip_resolved);
     EXPECT_EQ(ea.located, std::vector<bool>(6, true));  // the map itself is there
@@ -248,7 +248,7 @@ TEST(Way, Node0FailureSkipsTheEpochAndTheTurnAcrossIt) {
   EXPECT_EQ(e1.path.size(), 1u);
   // The turn at epoch 1 cannot be used (node 0 was not located there).
   const WayEpoch e2 = way.push(input_of(sc, 2, Turn::kCounterClockwise));
-  EXPECT_EQ(e2.status, SolveStatus::kDegenerateGeometry);
+  EXPECT_EQ(e2.status, SolveStatus::kAmbiguousFlip);
   EXPECT_FALSE(e2.flip_resolved);
   way.push(input_of(sc, 3, Turn::kUnknown));
   const WayEpoch e4 = way.push(input_of(sc, 4, Turn::kCounterClockwise));

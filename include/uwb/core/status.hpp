@@ -23,6 +23,13 @@ enum class SolveStatus {
                         ///< beyond what the solver could reject); covariance zero in a solver's
                         ///< Result (and in `uwbkit locate`'s fixes); a DTDoA fix keeps the
                         ///< covariance it computed, flagged, for diagnosis
+  kNotRigid,            ///< relative maps: the present links do not pin the configuration
+                        ///< down up to an isometry (the link graph disconnected, a node with
+                        ///< fewer than D + 1 links, or not generically globally rigid), so
+                        ///< another map fits them equally; no map is returned
+  kAmbiguousFlip,       ///< relative maps (WAY): the map fits, but its reflection (and, before
+                        ///< the moving node's first step, its rotation) is not yet decided:
+                        ///< no observable turn of the moving node so far (Corollary 2)
 };
 
 /// Stable lower-case names used in `position` records (`status` field) and tools.
@@ -36,6 +43,8 @@ constexpr std::string_view to_string(SolveStatus s) noexcept {
     case SolveStatus::kInvalidInput: return "invalid-input";
     case SolveStatus::kStalled: return "stalled";
     case SolveStatus::kInconsistent: return "inconsistent";
+    case SolveStatus::kNotRigid: return "not-rigid";
+    case SolveStatus::kAmbiguousFlip: return "ambiguous-flip";
   }
   return "unknown";
 }
@@ -45,7 +54,8 @@ constexpr bool parse_status(std::string_view name, SolveStatus& out) noexcept {
   for (SolveStatus s : {SolveStatus::kOk, SolveStatus::kMaxIterations,
                         SolveStatus::kDegenerateGeometry, SolveStatus::kTooFewMeasurements,
                         SolveStatus::kDiverged, SolveStatus::kInvalidInput, SolveStatus::kStalled,
-                        SolveStatus::kInconsistent}) {
+                        SolveStatus::kInconsistent, SolveStatus::kNotRigid,
+                        SolveStatus::kAmbiguousFlip}) {
     if (to_string(s) == name) {
       out = s;
       return true;

@@ -42,7 +42,7 @@ Embedding<D> classical_mds_ranges(const MatX& range_m, const MdsOptions& opts = 
 
 /// Classical MDS on an incomplete matrix of ranges (metres, not squared) with link weights
 /// (0 = missing): missing entries completed by shortest paths over the present links.
-/// kTooFewMeasurements when the link graph is disconnected. Stress on the present links.
+/// kNotRigid when the link graph is disconnected. Stress on the present links.
 template <int D>
 Embedding<D> classical_mds_incomplete(const MatX& range_m, const MatX& weight,
                                       const MdsOptions& opts = {});

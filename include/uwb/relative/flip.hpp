@@ -37,7 +37,7 @@ struct FlipOptions {
 struct FlipDecision {
   bool flip = false;              ///< true: reflect the map (see reflect_y)
   double turn_rad = 0;            ///< beta measured in the map
-  /// kOk: decided; kDegenerateGeometry: a step shorter than min_step_m or |beta| < min_turn_rad
+  /// kOk: decided; kAmbiguousFlip: a step shorter than min_step_m or |beta| < min_turn_rad
   /// (no turn, so the flip is not observable); kTooFewMeasurements: `known` is kUnknown.
   SolveStatus status = SolveStatus::kTooFewMeasurements;
 };

@@ -34,7 +34,7 @@ struct SmacofOptions {
   int restarts = 8;
   std::uint64_t seed = 1;                ///< for the random starts (fixed: results repeat)
   /// With missing links, check generic global rigidity of the link graph
-  /// (globally_rigid, rigidity.hpp) and return kTooFewMeasurements when it fails.
+  /// (globally_rigid, rigidity.hpp) and return kNotRigid when it fails.
   bool check_rigidity = true;
 
   std::string validate() const;
@@ -42,19 +42,19 @@ struct SmacofOptions {
 
 /// SMACOF on the n x n ranges `range_m` (metres) with link weights `weight` (empty: all 1;
 /// 0: missing link). Starts from `init` (D x n) when given, else from the classical solution.
-/// Status: kOk (converged), kMaxIterations, kTooFewMeasurements (n < D + 1, the link graph
-/// disconnected, or a node with fewer than D + 1 links, whose position a mirror or a rotation
-/// about its neighbours would leave undetermined; `underdetermined` lists them),
+/// Status: kOk (converged), kMaxIterations, kTooFewMeasurements (n < D + 1), kNotRigid (the
+/// link graph disconnected, or a node with fewer than D + 1 links, whose position a mirror or a
+/// rotation about its neighbours would leave undetermined: underdetermined_nodes lists them),
 /// kDegenerateGeometry (the solution is collinear in 2-D / coplanar in 3-D), kInvalidInput
 /// (a present link with a non-finite range, negative or non-finite weights). A negative range
 /// (noise on a link shorter than its sigma) counts as 0.
-/// With missing links, kTooFewMeasurements also when the graph is not generically globally
+/// With missing links, kNotRigid also when the graph is not generically globally
 /// rigid (another map fits the same links exactly) and opts.check_rigidity is set.
 template <int D>
 Embedding<D> smacof(const MatX& range_m, const MatX& weight, const SmacofOptions& opts = {},
                     const Points<D>* init = nullptr);
 
-/// The nodes of `smacof`'s kTooFewMeasurements rule: nodes with fewer than D + 1 links.
+/// The nodes of `smacof`'s kNotRigid rule: nodes with fewer than D + 1 links.
 template <int D>
 std::vector<int> underdetermined_nodes(const MatX& weight, int n);
 

@@ -52,12 +52,12 @@ struct WayInput {
 
 /// One epoch's output. Never NaN; positions of nodes not located are zero.
 struct WayEpoch {
-  /// kOk: map and path in node 0's frame, flip removed. kDegenerateGeometry: this epoch's map
-  /// is fine but node 0's frame is not yet fixed (no step yet, or no observable turn yet:
-  /// `heading_fixed` / `flip_resolved` say which), or the nodes or the static nodes are
-  /// collinear (then `located` is all false). kTooFewMeasurements: node 0 failed, fewer than 4
-  /// nodes located, fewer than 3 static nodes in common with the reference, or the present
-  /// links do not pin the map down (not globally rigid, smacof.hpp). kInvalidInput: a
+  /// kOk: map and path in node 0's frame, flip removed. kAmbiguousFlip: this epoch's map is
+  /// fine but node 0's frame is not yet fixed (no step yet, or no observable turn yet:
+  /// `heading_fixed` / `flip_resolved` say which). kDegenerateGeometry: the nodes or the static
+  /// nodes are collinear (then `located` is all false). kTooFewMeasurements: node 0 failed,
+  /// fewer than 4 nodes located, or fewer than 3 static nodes in common with the reference.
+  /// kNotRigid: the present links do not pin the map down (smacof.hpp). kInvalidInput: a
   /// non-finite range on a present link, a negative or non-finite weight. kMaxIterations: as
   /// kOk, but SMACOF hit its iteration limit. Nodes with fewer than 3 links among the active
   /// ones are dropped (not located) rather than guessed.

@@ -91,9 +91,12 @@ WayTrial run_way_trial(const WayLayout& layout, double sigma_rho_m, const Draw& 
 struct WayTableRow {
   double sigma_rho_m = 0;
   std::int64_t trials = 0, usable = 0;
-  std::int64_t degenerate = 0;  ///< no map (nodes near collinear)
-  std::int64_t no_turn = 0;     ///< a map, but the turn not observable in it
-  std::int64_t too_few = 0, other = 0, wrong_flip = 0;
+  std::int64_t degenerate = 0;  ///< degenerate-geometry with no map (nodes near collinear)
+  std::int64_t no_turn = 0;     ///< ambiguous-flip: a map, but the turn not observable in it
+  std::int64_t too_few = 0;     ///< too-few-measurements
+  std::int64_t other = 0;       ///< any other non-usable status (not-rigid, a degenerate
+                                ///< alignment, ...)
+  std::int64_t wrong_flip = 0;  ///< usable, but the mirror map
   /// Per static node: mean and sample sd of the error along s (x) and u (y) [m].
   std::array<Vec2, kWayTableStatic> mu_m{}, sd_m{};
   std::array<double, kWayTableStatic> frame_rms_m{};  ///< 2-D RMS in node 0's frame as estimated
