@@ -3,13 +3,15 @@
 // d(P,R) - d(P,I) by eq. (c) of uwb/sync/passive_tdoa.hpp, with the clock skews from the
 // exchange's own stamps (or the receivers' CFO readings, or none); the motion capture predicts
 // it (robot pose + tag lever arm rotated by the attitude, anchor positions from the devkit);
-// the errors are summarised per responder (anchor 0-5, or any tag) and per LOS / NLOS class.
+// the errors are summarised per responder (anchor 0-5, or any tag) and per LOS / NLOS class
+// (uwb::io::miluv::evaluate_passive, include/uwb/io/miluv_eval.hpp).
 //
 // `uwbkit miluv ranges`: the DS-TWR ranges of uwb_range.csv (docs/validation.md, "MILUV DS-TWR
 // ranges"): recomputes every range from its six raw stamps with the 32-bit wraps unwrapped and
 // checks it against the file's `range` (5 mm), reports the range error against the mocap truth
 // per link type, and cuts the run into epochs of per-pair distance matrices (measured, mask,
-// truth positions at the epoch's centre), which `--matrices` writes as JSON lines.
+// truth positions at the epoch's centre), which `--matrices` writes as JSON lines
+// (uwb::io::miluv::recompute_ranges, range_errors, matrix_coverage).
 //
 // `uwbkit miluv relative`: the robots' and anchors' map from those matrices alone (issue 6,
 // docs/validation.md "MILUV relative map"): per epoch, the measured links plus the rigid
@@ -18,6 +20,7 @@
 // motion capture (rotation, translation and reflection, Procrustes) only to score it:
 // uwb::relative::map_and_score. The dataset's facts (the NLoS anchors, the link classes, the
 // lever arms) are uwb::io::miluv's; statistics are uwb/core/stats.hpp's (type-7 quantile).
+// This file parses, prints and writes.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -26,8 +29,6 @@
 #include <iomanip>
 #include <map>
 #include <memory>
-#include <numeric>
-#include <set>
 #include <string>
 #include <vector>
 
@@ -36,6 +37,7 @@
 #include "command.hpp"
 #include "uwb/core/stats.hpp"
 #include "uwb/io/miluv.hpp"
+#include "uwb/io/miluv_eval.hpp"
 #include "uwb/relative/map_score.hpp"
 #include "uwb/sync/passive_tdoa.hpp"
 
@@ -45,33 +47,6 @@ namespace {
 namespace fs = std::filesystem;
 namespace mv = uwb::io::miluv;
 using uwb::sync::PassiveTdoaStatus;
-
-/// An error further than this many robust sigmas from the median counts as an outlier.
-constexpr double kOutlierRobustSigmas = 3.0;
-
-struct Stats {
-  std::size_t n = 0, gated = 0, outliers = 0;
-  double bias = 0, sigma = 0, median = 0, rsigma = 0, bias_in = 0, sigma_in = 0;
-};
-
-Stats stats_of(const std::vector<double>& e, std::size_t gated) {
-  Stats s;
-  s.n = e.size();
-  s.gated = gated;
-  if (e.empty()) return s;
-  s.bias = uwb::mean(e);
-  s.sigma = uwb::sd(e);
-  s.median = uwb::median(e);
-  s.rsigma = uwb::mad_sigma(e);
-  std::vector<double> in;
-  for (double x : e) {
-    if (std::abs(x - s.median) > kOutlierRobustSigmas * s.rsigma) ++s.outliers;
-    else in.push_back(x);
-  }
-  s.bias_in = uwb::mean(in);
-  s.sigma_in = uwb::sd(in);
-  return s;
-}
 
 struct PassiveArgs {
   std::string dir = "../shared/data/miluv/cirObstacles_3_random_0";
@@ -104,84 +79,44 @@ int run_passive(const PassiveArgs& a) {
            "range_ir_file_m,k_pr_stamps_ppm,cfo_pr_ppm,k_ir_stamps_ppm,cfo_ir_ppm\n";
   }
 
-  // Group keys: "anchor <k>" for anchors, "tag" for tag responders.
-  std::map<std::string, std::vector<double>> err;
-  std::map<std::string, std::size_t> gated;
-  std::map<std::string, std::size_t> by_status;
-  std::vector<double> range_diff, skew_pr_diff, skew_ir_diff, lag;
-  std::size_t no_truth = 0;
-  const std::string los_group = "LOS anchors (" + mv::anchor_list(e, false) + ")";
-  const std::string nlos_group = "NLOS anchors (" + mv::anchor_list(e, true) + ")";
-  auto classes = [&](int responder) {
-    std::vector<std::string> g;
-    if (e.anchors.count(responder)) {
-      g.push_back("anchor " + std::to_string(responder));
-      g.push_back(e.nlos_anchors.count(responder) ? nlos_group : los_group);
-    } else {
-      g.push_back("tag responders");
-    }
-    g.push_back("all");
-    return g;
-  };
-  for (const mv::PassiveRow& r : e.passive) {
-    const uwb::sync::PassiveExchangeNs x{r.tx1_ns, r.rx2_ns, r.rx3_ns, r.rx1_ns, r.tx2_ns,
-                                         r.tx3_ns, r.p1_ns,  r.p2_ns,  r.p3_ns};
-    // CFO on msgs 2 and 3 is P's rate minus R's; on msg 2 at I, I's minus R's.
-    const uwb::sync::PassiveSkews cfo{0.5 * (r.cfo2_ppm + r.cfo3_ppm), r.cfo_i2_ppm};
-    const uwb::sync::PassiveTdoa m = uwb::sync::passive_tdoa(x, o, cfo);
-    ++by_status[uwb::sync::to_string(m.status)];
-    lag.push_back(r.t_s - r.t_exchange_s);
-    const auto pp = mv::node_position(e, r.listener, r.t_exchange_s);
-    const auto pi = mv::node_position(e, r.initiator, r.t_exchange_s);
-    const auto pr = mv::node_position(e, r.responder, r.t_exchange_s);
-    const bool truth = pp && pi && pr;
-    if (!truth) ++no_truth;
-    const double pred = truth ? (*pp - *pr).norm() - (*pp - *pi).norm() : NAN;
-    if (m.status == PassiveTdoaStatus::kOk) {
-      if (r.range_ir_m) range_diff.push_back(m.range_ir_m - *r.range_ir_m);
-      skew_pr_diff.push_back((m.k_pr_stamps - 1) * 1e6 - cfo.p_over_r_ppm);
-      skew_ir_diff.push_back((m.k_ir_stamps - 1) * 1e6 - cfo.i_over_r_ppm);
-    }
-    if (truth)
-      for (const std::string& g : classes(r.responder)) {
-        if (m.status == PassiveTdoaStatus::kOk) err[g].push_back(m.ddiff_m - pred);
-        else ++gated[g];
-      }
-    if (out) {
+  const mv::PassiveEvaluation ev = mv::evaluate_passive(e, o);
+  if (out)
+    for (std::size_t k = 0; k < e.passive.size(); ++k) {
+      const mv::PassiveRow& r = e.passive[k];
+      const mv::PassiveEval& p = ev.rows[k];
+      const double pred = p.truth ? p.predicted_m : NAN;
       out << std::setprecision(10) << r.t_exchange_s << ',' << r.listener << ',' << r.initiator << ','
-          << r.responder << ',' << uwb::sync::to_string(m.status) << ',' << std::setprecision(6)
-          << m.ddiff_m << ',' << pred << ',' << m.ddiff_m - pred << ',' << m.range_ir_m << ',';
+          << r.responder << ',' << uwb::sync::to_string(p.m.status) << ',' << std::setprecision(6)
+          << p.m.ddiff_m << ',' << pred << ',' << p.m.ddiff_m - pred << ',' << p.m.range_ir_m << ',';
       if (r.range_ir_m) out << *r.range_ir_m;  // empty cell: not in the file
-      out << ',' << (m.k_pr_stamps - 1) * 1e6 << ',' << cfo.p_over_r_ppm << ','
-          << (m.k_ir_stamps - 1) * 1e6 << ',' << cfo.i_over_r_ppm << '\n';
+      out << ',' << (p.m.k_pr_stamps - 1) * 1e6 << ',' << p.cfo.p_over_r_ppm << ','
+          << (p.m.k_ir_stamps - 1) * 1e6 << ',' << p.cfo.i_over_r_ppm << '\n';
     }
-  }
 
   std::printf("experiment %s (constellation %s): %zu passive measurements (%zu duplicate rows "
               "dropped), %zu without mocap truth; %s\n",
               fs::path(a.dir).filename().string().c_str(), e.constellation.c_str(),
-              e.passive.size(), e.passive_duplicates, no_truth, report.summary().c_str());
+              e.passive.size(), e.passive_duplicates, ev.no_truth, report.summary().c_str());
   std::printf("formation (--skew %s):", a.skew.c_str());
-  for (const auto& [s, n] : by_status) std::printf(" %s %zu", s.c_str(), n);
+  for (const auto& [s, n] : ev.by_status) std::printf(" %s %zu", s.c_str(), n);
   std::printf("\nchecks: DS-TWR range eq. (a) - file range_n: median %.4f m; skew from stamps - "
               "CFO: P/R median %.2f ppm (rsigma %.2f), I/R median %.2f ppm\n",
-              uwb::median(range_diff), uwb::median(skew_pr_diff), uwb::mad_sigma(skew_pr_diff),
-              uwb::median(skew_ir_diff));
+              uwb::median(ev.range_diff_m), uwb::median(ev.skew_pr_diff_ppm),
+              uwb::mad_sigma(ev.skew_pr_diff_ppm), uwb::median(ev.skew_ir_diff_ppm));
   std::printf("listener record time - exchange time: median %.3f s, max %.3f s (predicted at "
               "the exchange time)\n",
-              uwb::median(lag), lag.empty() ? 0.0 : *std::max_element(lag.begin(), lag.end()));
+              uwb::median(ev.lag_s),
+              ev.lag_s.empty() ? 0.0 : *std::max_element(ev.lag_s.begin(), ev.lag_s.end()));
   std::printf("\nerror = measured - mocap-predicted d(P,R) - d(P,I) [m]\n");
   std::printf("%-22s %5s %5s %8s %8s %8s %8s %6s %8s %8s\n", "group", "n", "gated", "bias",
               "sigma", "median", "rsigma", "out%", "bias_in", "sigma_in");
-  std::vector<std::string> order;
-  for (int k = 0; k <= 9; ++k)
-    if (err.count("anchor " + std::to_string(k)) || gated.count("anchor " + std::to_string(k)))
-      order.push_back("anchor " + std::to_string(k));
-  for (const std::string& g : {std::string("tag responders"), los_group, nlos_group,
-                               std::string("all")})
-    order.push_back(g);
-  for (const std::string& g : order) {
-    const Stats s = stats_of(err[g], gated[g]);
+  const auto errors_of = [&](const std::string& g) {
+    const auto it = ev.error_m.find(g);
+    return it == ev.error_m.end() ? std::vector<double>{} : it->second;
+  };
+  for (const std::string& g : ev.groups) {
+    const auto gi = ev.gated.find(g);
+    const mv::ErrorSummary s = mv::summarize_errors(errors_of(g), gi == ev.gated.end() ? 0 : gi->second);
     std::printf("%-22s %5zu %5zu %8.3f %8.3f %8.3f %8.3f %5.1f%% %8.3f %8.3f\n", g.c_str(), s.n,
                 s.gated, s.bias, s.sigma, s.median, s.rsigma,
                 s.n ? 100.0 * static_cast<double>(s.outliers) / static_cast<double>(s.n) : 0.0,
@@ -189,8 +124,8 @@ int run_passive(const PassiveArgs& a) {
   }
   std::printf("(gated: failed the skew / triangle gates; out%%: |e - median| > %.0f rsigma; "
               "bias_in, sigma_in: without those)\n",
-              kOutlierRobustSigmas);
-  return err["all"].empty() ? kExitFailure : kExitOk;
+              mv::kOutlierRobustSigmas);
+  return errors_of("all").empty() ? kExitFailure : kExitOk;
 }
 
 struct RangesArgs {
@@ -280,28 +215,8 @@ int run_ranges(const RangesArgs& a) {
   if (e.ranges.empty()) throw std::invalid_argument(dir.string() + ": no uwb_range.csv rows");
 
   // 1. The recomputation from the raw stamps.
-  std::vector<double> dev_mm, dev_vacuum_mm;
-  std::size_t wraps = 0, within = 0, not_ok = 0;
-  std::vector<std::string> wrapped_rows;
-  for (const mv::RangeRow& r : e.ranges) {
-    const mv::DsTwrRange x = mv::ds_twr_range(r.stamps);
-    const mv::DsTwrRange xv = mv::ds_twr_range(r.stamps, uwb::kSpeedOfLight_mps);
-    if (!x.ok) {
-      ++not_ok;
-      continue;
-    }
-    const double d = std::abs(x.range_m - r.range_m);
-    dev_mm.push_back(1e3 * d);
-    dev_vacuum_mm.push_back(1e3 * std::abs(xv.range_m - r.range_m));
-    if (d <= kRecomputeTol_m) ++within;
-    if (x.wraps > 0) {
-      wraps += static_cast<std::size_t>(x.wraps);
-      std::string w = fs::path(r.file).parent_path().filename().string();
-      w += ':';
-      w += std::to_string(r.line);
-      wrapped_rows.push_back(w);
-    }
-  }
+  const mv::RangeRecomputation rc = mv::recompute_ranges(e, kRecomputeTol_m);
+  const std::vector<double>& dev_mm = rc.dev_mm;
   std::printf("experiment %s (constellation %s): %zu DS-TWR exchanges (%zu duplicate rows "
               "dropped), %zu anchors, %zu tags; %s\n",
               a.experiment.c_str(), e.constellation.c_str(), e.ranges.size(), e.range_duplicates,
@@ -311,120 +226,67 @@ int run_ranges(const RangesArgs& a) {
               "%.0f mm\n",
               mv::kDevkitSpeedOfLight_mps, dev_mm.size(),
               dev_mm.empty() ? 0.0 : *std::max_element(dev_mm.begin(), dev_mm.end()),
-              uwb::quantile(dev_mm, 0.99), uwb::median(dev_mm), within, e.ranges.size(),
+              uwb::quantile(dev_mm, 0.99), uwb::median(dev_mm), rc.within, e.ranges.size(),
               1e3 * kRecomputeTol_m);
-  std::printf("wraps unwrapped: %zu in %zu rows", wraps, wrapped_rows.size());
-  for (std::size_t i = 0; i < wrapped_rows.size(); ++i)
-    std::printf("%s%s", i ? ", " : " (", wrapped_rows[i].c_str());
-  std::printf("%s; no rate ratio (Db2 = 0): %zu\n", wrapped_rows.empty() ? "" : ")", not_ok);
+  std::printf("wraps unwrapped: %zu in %zu rows", rc.wraps, rc.wrapped_rows.size());
+  for (std::size_t i = 0; i < rc.wrapped_rows.size(); ++i)
+    std::printf("%s%s", i ? ", " : " (", rc.wrapped_rows[i].c_str());
+  std::printf("%s; no rate ratio (Db2 = 0): %zu\n", rc.wrapped_rows.empty() ? "" : ")",
+              rc.not_ok);
   std::printf("with the vacuum c = %.0f m/s instead: max %.3f mm, median %.3f mm\n",
               uwb::kSpeedOfLight_mps,
-              dev_vacuum_mm.empty() ? 0.0
-                                    : *std::max_element(dev_vacuum_mm.begin(), dev_vacuum_mm.end()),
-              uwb::median(dev_vacuum_mm));
+              rc.dev_vacuum_mm.empty()
+                  ? 0.0
+                  : *std::max_element(rc.dev_vacuum_mm.begin(), rc.dev_vacuum_mm.end()),
+              uwb::median(rc.dev_vacuum_mm));
 
   // 2. The range error against the mocap truth (lever arms), per link type.
-  std::map<mv::LinkClass, std::vector<double>> err;
-  std::vector<double> err_all;
-  double gt_dev_max = 0;
-  std::size_t no_truth = 0;
-  for (const mv::RangeRow& r : e.ranges) {
-    const auto pa = mv::node_position(e, r.initiator, r.t_s);
-    const auto pb = mv::node_position(e, r.responder, r.t_s);
-    if (!pa || !pb) {
-      ++no_truth;
-      continue;
-    }
-    const double truth = (*pa - *pb).norm();
-    if (r.gt_range_m) gt_dev_max = std::max(gt_dev_max, std::abs(truth - *r.gt_range_m));
-    err[mv::link_class(e, r.initiator, r.responder)].push_back(r.range_m - truth);
-    err_all.push_back(r.range_m - truth);
-  }
+  const mv::RangeErrors re = mv::range_errors(e);
   std::printf("\nrange error = range - mocap truth at `timestamp` [m] (%zu without mocap; truth "
               "vs the file's gt_range: max %.2g m)\n",
-              no_truth, gt_dev_max);
+              re.no_truth, re.gt_dev_max_m);
   std::printf("%-24s %5s %8s %8s %8s %8s %6s\n", "link", "n", "bias", "sigma", "median", "rsigma",
               "out%");
   auto print_stats = [](const char* name, const std::vector<double>& v) {
-    const Stats s = stats_of(v, 0);
+    const mv::ErrorSummary s = mv::summarize_errors(v);
     std::printf("%-24s %5zu %8.3f %8.3f %8.3f %8.3f %5.1f%%\n", name, s.n, s.bias, s.sigma,
                 s.median, s.rsigma,
                 s.n ? 100.0 * static_cast<double>(s.outliers) / static_cast<double>(s.n) : 0.0);
   };
-  for (mv::LinkClass c : mv::kLinkClasses) print_stats(mv::link_name(e, c).c_str(), err[c]);
-  print_stats("all", err_all);
+  for (mv::LinkClass c : mv::kLinkClasses) {
+    const auto it = re.error_m.find(c);
+    print_stats(mv::link_name(e, c).c_str(),
+                it == re.error_m.end() ? std::vector<double>{} : it->second);
+  }
+  print_stats("all", re.all_m);
 
   // 3. The per-epoch distance matrices and how complete they are.
   const mv::DistanceMatrices dm = mv::build_distance_matrices(e, mo);
   const Eigen::Index n = static_cast<Eigen::Index>(dm.nodes.size());
-  std::map<mv::LinkClass, std::size_t> possible, ever, present_sum, epochs_with;
-  std::set<std::pair<Eigen::Index, Eigen::Index>> seen_pairs;
-  std::size_t nonempty = 0, connected = 0, tags3 = 0, full_truth = 0, max_links = 0;
-  std::vector<double> smear;
-  for (Eigen::Index i = 0; i < n; ++i)
-    for (Eigen::Index j = i + 1; j < n; ++j)
-      ++possible[mv::link_class(e, dm.nodes[static_cast<std::size_t>(i)],
-                            dm.nodes[static_cast<std::size_t>(j)])];
-  for (const mv::EpochMatrices& ep : dm.epochs) {
-    std::map<mv::LinkClass, std::size_t> here;
-    // Union-find over the measured links: is every node reached?
-    std::vector<Eigen::Index> root(static_cast<std::size_t>(n));
-    std::iota(root.begin(), root.end(), Eigen::Index{0});
-    auto find = [&](Eigen::Index x) {
-      while (root[static_cast<std::size_t>(x)] != x) x = root[static_cast<std::size_t>(x)];
-      return x;
-    };
-    for (Eigen::Index i = 0; i < n; ++i)
-      for (Eigen::Index j = i + 1; j < n; ++j) {
-        if (!ep.mask(i, j)) continue;
-        const mv::LinkClass c = mv::link_class(e, dm.nodes[static_cast<std::size_t>(i)],
-                                       dm.nodes[static_cast<std::size_t>(j)]);
-        ++here[c];
-        seen_pairs.emplace(i, j);
-        root[static_cast<std::size_t>(find(i))] = find(j);
-        if (ep.truth_valid(i) && ep.truth_valid(j))
-          smear.push_back(ep.measured_m(i, j) - ep.truth_m(i, j));
-      }
-    std::size_t components = 0;
-    for (Eigen::Index i = 0; i < n; ++i) components += find(i) == i;
-    bool every_tag3 = true;
-    for (Eigen::Index i = static_cast<Eigen::Index>(dm.n_anchors); i < n; ++i)
-      every_tag3 = every_tag3 && ep.mask.row(i).count() >= 3;
-    const std::size_t links = ep.links();
-    max_links = std::max(max_links, links);
-    nonempty += links > 0;
-    connected += components == 1;
-    tags3 += every_tag3;
-    full_truth += ep.truth_valid.all();
-    for (const auto& [c, k] : here) {
-      present_sum[c] += k;
-      ++epochs_with[c];
-    }
-  }
-  for (const auto& [i, j] : seen_pairs)
-    ++ever[mv::link_class(e, dm.nodes[static_cast<std::size_t>(i)],
-                      dm.nodes[static_cast<std::size_t>(j)])];
+  mv::MatrixCoverage cov = mv::matrix_coverage(e, dm);  // maps: [] reads 0 for a class not seen
   const double ne = static_cast<double>(std::max<std::size_t>(dm.epochs.size(), 1));
   std::printf("\ndistance matrices: %zu epochs of %.3g s (%s of each pair's ranges), %zu nodes "
               "(%zu anchors, %zu tags); truth at each epoch's centre (tags: mocap pose + R(q) "
               "lever arm), complete in %zu epochs\n",
               dm.epochs.size(), mo.epoch_s, a.reduce.c_str(), dm.nodes.size(), dm.n_anchors,
-              dm.nodes.size() - dm.n_anchors, full_truth);
+              dm.nodes.size() - dm.n_anchors, cov.full_truth);
   std::printf("%-24s %8s %8s %14s %14s\n", "link", "possible", "measured", "links/epoch",
               "epochs with 1+");
   std::size_t total_present = 0;
   for (mv::LinkClass c : mv::kLinkClasses) {
-    total_present += present_sum[c];
-    std::printf("%-24s %8zu %8zu %14.3f %13.1f%%\n", mv::link_name(e, c).c_str(), possible[c], ever[c],
-                static_cast<double>(present_sum[c]) / ne,
-                100.0 * static_cast<double>(epochs_with[c]) / ne);
+    total_present += cov.present_sum[c];
+    std::printf("%-24s %8zu %8zu %14.3f %13.1f%%\n", mv::link_name(e, c).c_str(),
+                cov.possible[c], cov.measured[c], static_cast<double>(cov.present_sum[c]) / ne,
+                100.0 * static_cast<double>(cov.epochs_with[c]) / ne);
   }
   std::printf("links per epoch: mean %.2f of %lld pairs, max %zu; epochs with any link %.1f%%, "
               "with every node connected %.1f%%, with every tag on 3+ links %.1f%%\n",
               static_cast<double>(total_present) / ne, static_cast<long long>(n * (n - 1) / 2),
-              max_links, 100.0 * static_cast<double>(nonempty) / ne,
-              100.0 * static_cast<double>(connected) / ne, 100.0 * static_cast<double>(tags3) / ne);
-  const Stats sm = stats_of(smear, 0);
+              cov.max_links,
+              100.0 * static_cast<double>(cov.nonempty) / ne,
+              100.0 * static_cast<double>(cov.connected) / ne,
+              100.0 * static_cast<double>(cov.tags3) / ne);
+  const mv::ErrorSummary sm = mv::summarize_errors(cov.smear_m);
   std::printf("matrix entry - truth at the epoch's centre [m]: n %zu, bias %.3f, sigma %.3f, "
               "median %.3f, rsigma %.3f (the range error plus the motion within the epoch)\n",
               sm.n, sm.bias, sm.sigma, sm.median, sm.rsigma);
@@ -432,7 +294,7 @@ int run_ranges(const RangesArgs& a) {
     write_matrices(a.matrices, dm);
     std::printf("wrote %zu epochs to %s\n", dm.epochs.size(), a.matrices.c_str());
   }
-  return within == e.ranges.size() ? kExitOk : kExitFailure;
+  return rc.within == e.ranges.size() ? kExitOk : kExitFailure;
 }
 
 struct RelativeArgs {

@@ -2,6 +2,7 @@
 // ../shared/data/miluv is absent. The malformed-row tests and the synthetic DS-TWR exchanges use
 // files and stamps they make themselves.
 #include "uwb/io/miluv.hpp"
+#include "uwb/io/miluv_eval.hpp"
 
 #include <gtest/gtest.h>
 
@@ -595,6 +596,80 @@ TEST(MiluvFacts, RealExperimentCarriesItsNlosSet) {
     EXPECT_GT(*d, 0.1) << a;
     EXPECT_LT(*d, 1.0) << a;
   }
+}
+
+// The evaluation against the mocap (miluv_eval.hpp).
+TEST(MiluvEval, ErrorSummaryIsRobust) {
+  // 10 errors of -0.05 m, 9 of 0.15 m and one 10 m outlier.
+  std::vector<double> e;
+  for (int k = 0; k < 19; ++k) e.push_back(0.05 + (k % 2 ? 0.1 : -0.1));
+  e.push_back(10.0);
+  const ErrorSummary s = summarize_errors(e, 3);
+  EXPECT_EQ(s.n, 20u);
+  EXPECT_EQ(s.gated, 3u);
+  EXPECT_EQ(s.outliers, 1u);
+  EXPECT_NEAR(s.median, 0.05, 1e-12);        // type 7: between the 10th (-0.05) and 11th (0.15)
+  EXPECT_NEAR(s.rsigma, 1.4826 * 0.1, 1e-12);  // every inlier 0.1 from the median
+  EXPECT_NEAR(s.bias_in, 0.85 / 19, 1e-12);
+  EXPECT_GT(s.sigma, 2.0);
+  const ErrorSummary t = summarize_errors(std::vector<double>{1, 2, 3, 4, 100});
+  EXPECT_NEAR(t.median, 3, 1e-12);
+  EXPECT_NEAR(t.rsigma, 1.4826, 1e-12);  // |x - 3| = 2 1 0 1 97: MAD 1
+  EXPECT_EQ(t.outliers, 1u);
+  EXPECT_NEAR(t.bias_in, 2.5, 1e-12);
+  EXPECT_EQ(summarize_errors(std::vector<double>{}).n, 0u);
+}
+
+TEST(MiluvEval, PassiveGroupsPartitionTheMeasurements) {
+  SKIP_WITHOUT_DATA();
+  const Experiment e = read_experiment(kExp);
+  const PassiveEvaluation ev = evaluate_passive(e);
+  ASSERT_EQ(ev.rows.size(), e.passive.size());
+  ASSERT_EQ(ev.groups.back(), "all");
+  std::size_t anchors = 0, n_ok = 0, n_truth = 0;
+  for (const std::string& g : ev.groups)
+    if (g.rfind("anchor ", 0) == 0 && ev.error_m.count(g)) anchors += ev.error_m.at(g).size();
+  const auto size = [&](const std::string& g) {
+    return ev.error_m.count(g) ? ev.error_m.at(g).size() : std::size_t{0};
+  };
+  EXPECT_EQ(anchors, size("LOS anchors (0,2,5)") + size("NLOS anchors (1,3,4)"));
+  EXPECT_EQ(size("all"), anchors + size("tag responders"));
+  for (std::size_t k = 0; k < ev.rows.size(); ++k) {
+    const PassiveEval& p = ev.rows[k];
+    n_truth += p.truth;
+    if (p.truth && p.m.status == uwb::sync::PassiveTdoaStatus::kOk) ++n_ok;
+  }
+  EXPECT_EQ(size("all"), n_ok);
+  EXPECT_EQ(n_truth + ev.no_truth, e.passive.size());
+  std::size_t statuses = 0;
+  for (const auto& [name, count] : ev.by_status) statuses += count;
+  EXPECT_EQ(statuses, e.passive.size());
+  EXPECT_EQ(ev.lag_s.size(), e.passive.size());
+}
+
+TEST(MiluvEval, RangesRecomputedAndCoverageConsistent) {
+  SKIP_WITHOUT_DATA();
+  const Experiment e = read_experiment(kExp);
+  const RangeRecomputation rc = recompute_ranges(e, 5e-3);
+  EXPECT_EQ(rc.within, e.ranges.size());
+  EXPECT_EQ(rc.dev_mm.size() + rc.not_ok, e.ranges.size());
+  EXPECT_EQ(rc.wrapped_rows.size(), 3u);  // the three ifo003 rows (MiluvRanges above)
+  const RangeErrors re = range_errors(e);
+  std::size_t by_class = 0;
+  for (const auto& [c, v] : re.error_m) by_class += v.size();
+  EXPECT_EQ(by_class, re.all_m.size());
+  EXPECT_EQ(re.all_m.size() + re.no_truth, e.ranges.size());
+  EXPECT_LT(re.gt_dev_max_m, 1e-4);
+  const DistanceMatrices dm = build_distance_matrices(e, {});
+  const MatrixCoverage c = matrix_coverage(e, dm);
+  std::size_t possible = 0, present = 0, links = 0;
+  for (const auto& [k, v] : c.possible) possible += v;
+  for (const auto& [k, v] : c.present_sum) present += v;
+  for (const EpochMatrices& ep : dm.epochs) links += ep.links();
+  EXPECT_EQ(possible, dm.nodes.size() * (dm.nodes.size() - 1) / 2);
+  EXPECT_EQ(present, links);
+  EXPECT_EQ(c.measured.count(LinkClass::kAnchorAnchor), 0u);  // anchors never range
+  EXPECT_LE(c.connected, c.nonempty);
 }
 
 }  // namespace
