@@ -274,8 +274,14 @@ TEST(WayScore, NoiseFreeTruthMapsScoreZeroError) {
     EXPECT_LT(s.static_rms_m, 1e-9);
     ASSERT_EQ(s.path.size(), 6u);
     EXPECT_LT(s.path_error.max_m, 1e-9);
-    for (std::size_t e = 0; e < s.error_m.size(); ++e)
-      for (double x : s.error_m[e]) EXPECT_LT(x, 1e-9);
+    // Per epoch (the way.csv column): zero wherever the epoch is usable; before the flip is
+    // resolved the map is in the working frame, so the error there is not zero.
+    for (std::size_t e = 0; e < s.error_m.size(); ++e) {
+      if (!usable(outs[e].status)) continue;
+      for (double x : s.error_m[e]) {
+        EXPECT_LT(x, 1e-9) << e;
+      }
+    }
   }
 }
 

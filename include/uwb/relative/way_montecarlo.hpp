@@ -41,6 +41,13 @@ namespace uwb::relative {
 /// Static nodes of Table 2.2 (p_1..p_4).
 inline constexpr int kWayTableStatic = 4;
 
+/// Per static node, a zero vector (Eigen leaves a default-constructed Vec2 uninitialised).
+inline std::array<Vec2, kWayTableStatic> zero_per_static_node() {
+  std::array<Vec2, kWayTableStatic> a;
+  a.fill(Vec2::Zero());
+  return a;
+}
+
 /// The trial set-up, with the defaults of Table 2.2 (and our assumptions, see the file comment).
 struct WayMonteCarloOptions {
   /// sigma_rho, one table section each [m] (Table 2.2's 0, 100, 200, 300, 400 mm).
@@ -75,7 +82,8 @@ struct WayTrial {
   SolveStatus status = SolveStatus::kInvalidInput;
   bool wrong_flip = false;   ///< a reflection fits the static nodes better than any rotation
   bool no_map = false;       ///< no node located (nodes near collinear)
-  std::array<Vec2, kWayTableStatic> error_m{};   ///< static nodes, after the evaluation fit
+  std::array<Vec2, kWayTableStatic> error_m = zero_per_static_node();  ///< static nodes, after
+                                                                      ///< the evaluation fit
   std::array<double, kWayTableStatic> frame_error2_m2{};  ///< squared 2-D error in node 0's
                                                           ///< frame as estimated
   std::array<double, 2> path_error2_m2{};  ///< node 0 at k+1, k+2, squared, after the fit
@@ -98,7 +106,8 @@ struct WayTableRow {
                                 ///< alignment, ...)
   std::int64_t wrong_flip = 0;  ///< usable, but the mirror map
   /// Per static node: mean and sample sd of the error along s (x) and u (y) [m].
-  std::array<Vec2, kWayTableStatic> mu_m{}, sd_m{};
+  std::array<Vec2, kWayTableStatic> mu_m = zero_per_static_node();
+  std::array<Vec2, kWayTableStatic> sd_m = zero_per_static_node();
   std::array<double, kWayTableStatic> frame_rms_m{};  ///< 2-D RMS in node 0's frame as estimated
   std::array<double, 2> path_rms_m{};                 ///< node 0 at k+1, k+2, after the fit
   double max_abs_m = 0;                               ///< largest |error component| used
