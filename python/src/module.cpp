@@ -64,8 +64,8 @@ const uwb::Site& site_arg(const py::handle& obj, uwb::Site& storage) {
 }
 
 void bind_core(py::module_& m) {
-  py::tuple names(8);
-  for (int s = 0; s < 8; ++s) names[static_cast<std::size_t>(s)] = py::str(std::string(uwb::to_string(static_cast<uwb::SolveStatus>(s))));
+  py::tuple names(uwb::kSolveStatusCount);
+  for (int s = 0; s < uwb::kSolveStatusCount; ++s) names[static_cast<std::size_t>(s)] = py::str(std::string(uwb::to_string(static_cast<uwb::SolveStatus>(s))));
   m.attr("STATUS_NAMES") = names;
   m.def("usable", [](py::array_t<std::int8_t, py::array::forcecast> status) {
         py::array_t<bool> out(status.request().shape);

@@ -7,7 +7,7 @@ Conventions: arrays are numpy float64, one row per problem, C order (other layou
 converted; a C-contiguous float64 array is read in place). Positions are site-frame metres
 (`p_world`). A solver status is an int8 code per row: STATUS_NAMES[code] is its name ("ok",
 "max-iterations", "degenerate-geometry", "too-few-measurements", "diverged", "invalid-input",
-"stalled", "inconsistent"); usable(status) is true for ok and max-iterations. A result is never
+"stalled", "inconsistent", "not-rigid", "ambiguous-flip"); usable(status) is true for ok and max-iterations. A result is never
 NaN: an unsolved row has the anchors' centroid and a zero covariance. Bad arguments raise
 ValueError / TypeError whose message starts with the argument's name; bad files raise InputError.
 """

@@ -5,7 +5,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <random>
 #include <vector>
 
 #include "test_util.hpp"
@@ -21,7 +20,7 @@ using testing::ranges_of;
 TEST(MapScore, NoiseFreeMapsScoreZeroInAnyFrame) {
   for (std::uint64_t seed = 91; seed < 96; ++seed) {
     print_seed(seed);
-    std::mt19937_64 rng(seed);
+    uwb::Rng rng(seed);
     const int n = 8;
     const Points<2> p2 = random_points<2>(n, 10.0, rng);
     const Points<3> p3 = random_points<3>(n, 10.0, rng);
@@ -53,7 +52,7 @@ TEST(MapScore, NoiseFreeMapsScoreZeroInAnyFrame) {
 TEST(MapScore, LinklessNodesSitOutAndNonRigidGraphsAreNotScored) {
   const std::uint64_t seed = 96;
   print_seed(seed);
-  std::mt19937_64 rng(seed);
+  uwb::Rng rng(seed);
   const int n = 7;
   const Points<2> p = random_points<2>(n, 10.0, rng);
   MatX w = MatX::Ones(n, n) - MatX::Identity(n, n);
@@ -84,14 +83,13 @@ TEST(MapScore, LinklessNodesSitOutAndNonRigidGraphsAreNotScored) {
 TEST(MapScore, NoisyMapScoresTheShapeError) {
   const std::uint64_t seed = 97;
   print_seed(seed);
-  std::mt19937_64 rng(seed);
+  uwb::Rng rng(seed);
   const int n = 10;
   const Points<2> p = random_points<2>(n, 10.0, rng);
   // A deterministic 5 cm perturbation of the ranges (no normal draws needed).
   MatX r = ranges_of<2>(p);
-  std::uniform_real_distribution<double> u(-0.05, 0.05);
-  for (int i = 0; i < n; ++i)
-    for (int j = i + 1; j < n; ++j) r(i, j) = r(j, i) = r(i, j) + u(rng);
+    for (int i = 0; i < n; ++i)
+    for (int j = i + 1; j < n; ++j) r(i, j) = r(j, i) = r(i, j) + rng.uniform(-0.05, 0.05);
   const MatX w = MatX::Ones(n, n) - MatX::Identity(n, n);
   const MapScore s = map_and_score<2>(r, w, p, std::vector<bool>(n, true), {});
   ASSERT_TRUE(s.scored);

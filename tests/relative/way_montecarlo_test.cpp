@@ -5,10 +5,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <random>
 #include <vector>
 
 #include "test_util.hpp"
+#include "uwb/core/random.hpp"
 #include "uwb/relative/way_montecarlo.hpp"
 
 namespace uwb::relative {
@@ -16,12 +16,11 @@ namespace {
 
 using testing::print_seed;
 
-// A uniform01 draw from a seeded std::mt19937_64 (the library's streams are sim's).
+// A uniform01 draw from the library's seeded generator (core/random.hpp).
 struct Uniform {
   explicit Uniform(std::uint64_t seed) : rng(seed) {}
-  double operator()() { return u(rng); }
-  std::mt19937_64 rng;
-  std::uniform_real_distribution<double> u{0.0, 1.0};
+  double operator()() { return rng.uniform(); }
+  uwb::Rng rng;
 };
 
 TEST(WayMonteCarlo, LayoutsAreInsideWithTheAskedStepsAndTurn) {

@@ -9,7 +9,6 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
-#include <random>
 #include <string>
 #include <vector>
 
@@ -86,7 +85,7 @@ TEST(WayRanges, UpdateRateIsEq215InClosedForm) {
 TEST(WayRanges, CollectorYieldsTheRoundsMatricesAndTheMeasuredRate) {
   const std::uint64_t seed = 71;
   print_seed(seed);
-  std::mt19937_64 rng(seed);
+  uwb::Rng rng(seed);
   const int n = 5;
   const Points<2> p = random_points<2>(n, 15.0, rng);
   const auto records = schedule(n, 6, [&](int) { return p; });
@@ -187,12 +186,12 @@ struct Walk {
   }
 };
 
-Walk make_walk(std::mt19937_64& rng, int n_static, int rounds) {
+Walk make_walk(uwb::Rng& rng, int n_static, int rounds) {
   Walk w;
   w.statics = random_points<2>(n_static, 15.0, rng);
-  std::uniform_real_distribution<double> u(5.0, 10.0);
-  double h = 0.3;
-  w.path.push_back(Vec2(u(rng), u(rng)));
+    double h = 0.3;
+  const double x0 = rng.uniform(5.0, 10.0);  // two statements: argument order is unspecified
+  w.path.push_back(Vec2(x0, rng.uniform(5.0, 10.0)));
   for (int r = 1; r < rounds; ++r) {
     w.path.push_back(w.path.back() + Vec2(std::cos(h), std::sin(h)));
     h += 0.7;  // a clear left turn every step
@@ -203,7 +202,7 @@ Walk make_walk(std::mt19937_64& rng, int n_static, int rounds) {
 TEST(WayRanges, ProcessorMapsEqualWayOnTheSameMatrices) {
   const std::uint64_t seed = 72;
   print_seed(seed);
-  std::mt19937_64 rng(seed);
+  uwb::Rng rng(seed);
   const int n = 6, rounds = 6;
   const Walk w = make_walk(rng, n - 1, rounds);
   const auto records = schedule(n, rounds, [&](int r) { return w.at(r); });
@@ -251,7 +250,7 @@ WayScore run_and_score(const Walk& w, int rounds, Turn turn_at_2, std::vector<Wa
 TEST(WayScore, NoiseFreeTruthMapsScoreZeroError) {
   for (std::uint64_t seed = 73; seed < 78; ++seed) {
     print_seed(seed);
-    std::mt19937_64 rng(seed);
+    uwb::Rng rng(seed);
     const Walk w = make_walk(rng, 5, 6);
     std::vector<WayEpoch> outs;
     const WayScore s = run_and_score(w, 6, Turn::kCounterClockwise, &outs);
@@ -288,7 +287,7 @@ TEST(WayScore, NoiseFreeTruthMapsScoreZeroError) {
 TEST(WayScore, WrongTurnSignIsTheMirrorMap) {
   const std::uint64_t seed = 78;
   print_seed(seed);
-  std::mt19937_64 rng(seed);
+  uwb::Rng rng(seed);
   const Walk w = make_walk(rng, 5, 5);
   std::vector<WayEpoch> outs;
   const WayScore s = run_and_score(w, 5, Turn::kClockwise, &outs);  // truly left

@@ -32,6 +32,10 @@ enum class SolveStatus {
                         ///< no observable turn of the moving node so far (Corollary 2)
 };
 
+/// The number of statuses (they are numbered 0 .. kSolveStatusCount - 1 in declaration order;
+/// a new status goes last and moves this).
+inline constexpr int kSolveStatusCount = static_cast<int>(SolveStatus::kAmbiguousFlip) + 1;
+
 /// Stable lower-case names used in `position` records (`status` field) and tools.
 constexpr std::string_view to_string(SolveStatus s) noexcept {
   switch (s) {
