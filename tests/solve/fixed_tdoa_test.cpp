@@ -1,13 +1,15 @@
-// Fixed-size TDoA path (fixed_tdoa.hpp) against the general implementation of tdoa.cpp: the same
-// status and estimate to 1e-9 m on many random reference-shared problems (3-D, planar 2-D, known
-// height; tag inside and far outside the hull; noise-free and noisy; equal and per-anchor
-// sigma; reference as a or as b of the pairs), the degenerate and invalid cases with the same
-// statuses, the DTDoA-native load equal to the TdoaProblem one, the routing of solve_tdoa, and
+// The TDoA algorithm (detail::TdoaCore) on its two storages, the fixed-size FixedTdoa
+// (fixed_tdoa.hpp) and the dense one of tdoa.cpp: noise-free random problems (3-D, planar 2-D,
+// known height; per-anchor sigma; reference as a or as b; other pair graphs and an explicit
+// covariance on the dense one) recover the truth and its closed-form covariance, noisy ones end
+// on the same stationary point, the degenerate and invalid cases have the same statuses, the DTDoA-native load equal to the TdoaProblem one, the routing of solve_tdoa, and
 // zero heap allocations per fixed solve; and warm starts near the solution (as DTDoA makes
 // them) that converge in few iterations to the minimum a 1 nm step finds.
 #include "uwb/solve/fixed_tdoa.hpp"
 
 #include <gtest/gtest.h>
+
+#include <Eigen/Eigenvalues>
 
 #include <atomic>
 #include <cmath>
@@ -17,6 +19,7 @@
 #include <utility>
 #include <vector>
 
+#include "uwb/core/random.hpp"
 #include "uwb/solve/tdoa.hpp"
 
 // Allocation counter. fixed_test.cpp in this binary already replaces the global operator new
@@ -95,98 +98,160 @@ TdoaProblem make(const std::vector<Vec3>& anchors, const Vec3& truth, Mode m, in
   return pb;
 }
 
-/// Fixed (routed) and general results agree: status, estimate, covariance, residuals.
-/// Two cases are only compared by status (and counted in `ambiguous`): the minimal case
-/// (differences == unknowns), where both roots of the closed form fit the data exactly and the
-/// choice between them is decided by rounding in either path; and estimates whose position
-/// sigma exceeds kFlat_m (a fix kilometres out along a flat valley of the cost).
-constexpr double kFlat_m = 100.0;
-void expect_agree(const Result& f, const Result& g, int& iteration_mismatches, int& ambiguous, int dim) {
-  ASSERT_EQ(f.status, g.status) << to_string(f.status) << " vs " << to_string(g.status);
-  if (g.residuals_m.size() == dim && usable(g.status)) {
-    EXPECT_NEAR(f.cost, g.cost, 1e-9 * std::max(1.0, g.cost));
-    ++ambiguous;
-    return;
+/// The covariance of the estimate in closed form at the truth, (J^T C^-1 J)^-1 with J the
+/// Jacobian of the differences (u_b - u_a per pair, unit vectors from the anchors to the tag,
+/// in the solved coordinates) and C = tdoa_covariance(pb): what a noise-free solve must return.
+Mat3 closed_form_cov(const TdoaProblem& pb, const Vec3& p, Mode m) {
+  const int dim = m == Mode::k3d ? 3 : 2;
+  const auto unit = [&](const Vec3& a) {
+    Vec3 d = p - a;
+    if (m == Mode::kPlanar) d.z() = 0;
+    return Vec3(d / d.norm());
+  };
+  MatX J(static_cast<Eigen::Index>(pb.pairs.size()), dim);
+  for (std::size_t k = 0; k < pb.pairs.size(); ++k) {
+    const auto& pr = pb.pairs[k];
+    J.row(static_cast<Eigen::Index>(k)) = (unit(pb.anchors[pr.b]) - unit(pb.anchors[pr.a])).head(dim).transpose();
   }
-  if (std::sqrt(g.cov.trace()) > kFlat_m || std::sqrt(f.cov.trace()) > kFlat_m ||
-      (!usable(g.status) && g.p_world.norm() > kFlat_m)) {
-    ++ambiguous;
-    return;
-  }
-  // 1e-9 m, scaled by the position variance where that exceeds 1 m^2: the gradient is known to
-  // rounding, so the minimum is located to about cov times that (a flat valley far out).
-  const double tol = kAgree_m * std::max(1.0, g.cov.trace());
-  EXPECT_LT((f.p_world - g.p_world).norm(), tol) << f.p_world.transpose() << " vs " << g.p_world.transpose();
-  EXPECT_LE((f.cov - g.cov).norm(), 1e-7 * std::max(1.0, g.cov.norm()));
-  EXPECT_EQ(f.n_used, g.n_used);
-  ASSERT_EQ(f.residuals_m.size(), g.residuals_m.size());
-  if (g.residuals_m.size() > 0) {
-    EXPECT_LT((f.residuals_m - g.residuals_m).cwiseAbs().maxCoeff(), tol);
-    EXPECT_EQ(f.weights, g.weights);
-  }
-  EXPECT_NEAR(f.cost, g.cost, 1e-9 * std::max(1.0, g.cost) * std::max(1.0, g.cov.trace()));
-  EXPECT_TRUE(f.p_world.allFinite() && f.cov.allFinite());
-  iteration_mismatches += f.iterations != g.iterations;
+  // C^+ (every pair of anchors makes C singular; the differences lie in its range).
+  const Eigen::SelfAdjointEigenSolver<MatX> es(tdoa_covariance(pb));
+  const VecX& l = es.eigenvalues();
+  VecX li = VecX::Zero(l.size());
+  for (Eigen::Index i = 0; i < l.size(); ++i)
+    if (l(i) > 1e-12 * l.maxCoeff()) li(i) = 1.0 / l(i);
+  const MatX N = J.transpose() * es.eigenvectors() * li.asDiagonal() * es.eigenvectors().transpose() * J;
+  Mat3 cov = Mat3::Zero();
+  cov.topLeftCorner(dim, dim) = N.inverse();
+  return cov;
 }
 
-TEST(FixedTdoa, AgreesWithGeneralPathOnRandomGeometries) {
-  const unsigned seed = 20261215;
-  std::printf("[ seed     ] %u\n", seed);
+/// Noise-free differences of `truth` over the given pairs (anchor indices a, b).
+TdoaProblem pairs_problem(const std::vector<Vec3>& anchors, const Vec3& truth, Mode m,
+                          const std::vector<std::pair<int, int>>& pairs, const std::vector<double>& sigma_m) {
+  TdoaProblem pb;
+  pb.anchors = anchors;
+  pb.anchor_sigma_m = sigma_m;
+  const Vec3 p = expected(truth, m);
+  for (const auto& [a, b] : pairs) pb.pairs.push_back({a, b, dist(p, anchors[b], m) - dist(p, anchors[a], m)});
+  return pb;
+}
+
+// One algorithm (detail::TdoaCore), two storages: FixedTdoa (differences against a shared
+// reference, Sherman-Morrison) through solve_tdoa's routing, and the dense storage of tdoa.cpp
+// (any pair graph, a whitener of any covariance) through solve_tdoa_general. On random
+// noise-free problems both must return the truth to 1e-9 m and its closed-form covariance
+// (J^T C^-1 J)^-1 to 1e-6 relative, from the closed form (solve_tdoa_linear: iterations 0) and
+// from the refinement with and without a start; the dense storage also on pair graphs the
+// fixed one does not take (a chain, every pair, an explicit covariance).
+TEST(TdoaSolver, BothStoragesRecoverTheTruthAndItsCovarianceOnRandomGeometries) {
+  const std::uint64_t seed = 20261223;
+  std::printf("[ seed     ] %llu\n", static_cast<unsigned long long>(seed));
   RecordProperty("seed", std::to_string(seed));
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> in(-1.0, 11.0), z(0.3, 2.8), out(12.0, 40.0), ang(0, 6.283185307179586),
-      sig(0.05, 0.3);
-  std::normal_distribution<double> n01(0, 1);
-  int cases = 0, iteration_mismatches = 0, ambiguous = 0;
-  for (int t = 0; t < 300; ++t) {
-    // Random layout of 4-8 anchors in a 10 m room at mixed heights (sometimes the lab).
+  Rng rng(seed);
+  int solves = 0;
+  double worst_p = 0, worst_cov = 0;
+  const auto check = [&](const Result& r, const TdoaProblem& pb, const Vec3& truth, Mode m, bool linear) {
+    ++solves;
+    ASSERT_EQ(r.status, SolveStatus::kOk) << to_string(r.status);
+    if (linear) {
+      EXPECT_EQ(r.iterations, 0);
+    }
+    const Vec3 want = expected(truth, m);
+    const double dp = (r.p_world - want).norm();
+    EXPECT_LT(dp, 1e-9) << r.p_world.transpose() << " vs " << want.transpose();
+    const Mat3 cov = closed_form_cov(pb, want, m);
+    const double dc = (r.cov - cov).norm() / cov.norm();
+    EXPECT_LT(dc, 1e-6) << "\n" << r.cov << "\nvs\n" << cov;
+    EXPECT_LT(r.cost, 1e-12);
+    ASSERT_EQ(r.residuals_m.size(), static_cast<Eigen::Index>(pb.pairs.size()));
+    EXPECT_LT(r.residuals_m.cwiseAbs().maxCoeff(), 1e-9);
+    EXPECT_EQ(r.n_used, static_cast<int>(pb.pairs.size()));
+    worst_p = std::max(worst_p, dp);
+    worst_cov = std::max(worst_cov, dc);
+  };
+  for (int t = 0; t < 120; ++t) {
     std::vector<Vec3> anchors = kLab;
     if (t % 3 != 0) {
       anchors.clear();
-      const int na = 4 + t % 5;
-      for (int i = 0; i < na; ++i) anchors.emplace_back(in(rng), in(rng), z(rng));
+      const int na = 5 + t % 4;
+      for (int i = 0; i < na; ++i) anchors.emplace_back(rng.uniform(-1, 11), rng.uniform(-1, 11), rng.uniform(0.3, 2.8));
     }
     const int na = static_cast<int>(anchors.size());
-    Vec3 truth(in(rng), in(rng), z(rng));
-    const bool outside = t % 4 == 1;
-    if (outside) {
-      const double a = ang(rng), r = out(rng);
-      truth.head<2>() = Vec2(5 + r * std::cos(a), 5 + r * std::sin(a));
-    }
-    const bool noisy = t % 2 == 0;
-    const bool per_anchor = t % 5 < 2;
-    std::vector<double> sigma(na, 0.1), noise;
-    if (per_anchor)
-      for (double& s : sigma) s = sig(rng);
-    if (noisy)
-      for (int i = 0; i < na; ++i) noise.push_back(sigma[i] * n01(rng));
+    const Vec3 truth(rng.uniform(1, 9), rng.uniform(1, 9), rng.uniform(0.5, 2.5));
+    std::vector<double> sigma(static_cast<std::size_t>(na));
+    for (double& s : sigma) s = rng.uniform(0.05, 0.3);
     const int ref = t % 7 == 0 ? na - 1 : 0;
     const bool forward = t % 6 != 3;
     for (Mode m : {Mode::k3d, Mode::kPlanar, Mode::kKnownHeight}) {
-      SCOPED_TRACE(testing::Message() << "trial " << t << " " << name(m) << (outside ? " outside" : " inside")
-                                      << (noisy ? " noisy" : " noise-free") << " truth " << truth.transpose());
-      const TdoaProblem pb = make(anchors, truth, m, ref, forward, noise, per_anchor || t % 2 ? sigma : std::vector<double>{});
+      SCOPED_TRACE(testing::Message() << "trial " << t << " " << name(m) << " truth " << truth.transpose());
       const Options o = options(m);
-      ASSERT_TRUE(FixedTdoa<3>::fits(pb));
-      const Result f = solve_tdoa(pb, o), g = solve_tdoa_general(pb, o);
-      expect_agree(f, g, iteration_mismatches, ambiguous, o.dim);
-      const Result fl = solve_tdoa_linear(pb, o), gl = solve_tdoa_linear_general(pb, o);
-      expect_agree(fl, gl, iteration_mismatches, ambiguous, o.dim);
-      if (!noisy && !outside && pb.pairs.size() > static_cast<std::size_t>(o.dim)) {
-        EXPECT_EQ(f.status, SolveStatus::kOk);
-        EXPECT_LT((f.p_world - expected(truth, m)).norm(), 1e-9);
+      const Vec3 start = expected(truth, m) + Vec3(1.5, -1, 0.4);
+      // Reference-shared: both storages.
+      const TdoaProblem shared = make(anchors, truth, m, ref, forward, {}, sigma);
+      ASSERT_TRUE(FixedTdoa<3>::fits(shared));
+      check(solve_tdoa(shared, o), shared, truth, m, false);
+      check(solve_tdoa(shared, o, &start), shared, truth, m, false);
+      check(solve_tdoa_linear(shared, o), shared, truth, m, true);
+      check(solve_tdoa_general(shared, o), shared, truth, m, false);
+      check(solve_tdoa_general(shared, o, &start), shared, truth, m, false);
+      check(solve_tdoa_linear_general(shared, o), shared, truth, m, true);
+      // Other pair graphs: the dense storage only.
+      std::vector<std::pair<int, int>> chain, all;
+      for (int i = 0; i + 1 < na; ++i) chain.emplace_back(i, i + 1);
+      for (int i = 0; i < na; ++i)
+        for (int j = i + 1; j < na; ++j) all.emplace_back(i, j);
+      for (const auto* graph : {&chain, &all}) {
+        const TdoaProblem pb = pairs_problem(anchors, truth, m, *graph, sigma);
+        ASSERT_FALSE(FixedTdoa<3>::fits(pb));
+        check(solve_tdoa(pb, o), pb, truth, m, false);
+        check(solve_tdoa(pb, o, &start), pb, truth, m, false);
+        check(solve_tdoa_linear(pb, o), pb, truth, m, true);
       }
-      // From a given start too.
-      const Vec3 start = expected(truth, m) + Vec3(3, -2, 0.5);
-      expect_agree(solve_tdoa(pb, o, &start), solve_tdoa_general(pb, o, &start), iteration_mismatches, ambiguous,
-                   o.dim);
-      cases += 3;
+      TdoaProblem cov = shared;
+      cov.covariance = tdoa_covariance(shared);
+      check(solve_tdoa(cov, o), cov, truth, m, false);
     }
   }
-  std::printf("[ agree    ] %d solves, %d compared by status only (minimal or flat), %d with a different "
-              "iteration count\n", cases, ambiguous, iteration_mismatches);
-  EXPECT_LE(ambiguous, cases / 5);
-  EXPECT_LE(iteration_mismatches, cases / 100);
+  std::printf("[ truth    ] %d solves, worst |p - truth| %.1e m, worst covariance %.1e relative\n", solves, worst_p,
+              worst_cov);
+}
+
+// The same noisy problem on both storages: one algorithm, so the same status and iteration
+// count and estimates that agree to rounding (the storages sum in another order), and a
+// stationary point: the whitened gradient J^T C^-1 r at the estimate is zero to rounding.
+TEST(TdoaSolver, BothStoragesEndOnTheSameStationaryPointOfNoisyProblems) {
+  const std::uint64_t seed = 20261224;
+  std::printf("[ seed     ] %llu\n", static_cast<unsigned long long>(seed));
+  RecordProperty("seed", std::to_string(seed));
+  Rng rng(seed);
+  int compared = 0, mismatches = 0;
+  for (int t = 0; t < 200; ++t) {
+    const int na = static_cast<int>(kLab.size());
+    const Vec3 truth(rng.uniform(0.5, 9.5), rng.uniform(0.5, 8.5), rng.uniform(0.5, 2.5));
+    std::vector<double> sigma(static_cast<std::size_t>(na)), noise;
+    for (double& s : sigma) s = rng.uniform(0.05, 0.3);
+    for (int i = 0; i < na; ++i) noise.push_back(sigma[static_cast<std::size_t>(i)] * rng.normal());
+    const TdoaProblem pb = make(kLab, truth, Mode::k3d, 0, true, noise, sigma);
+    const Result f = solve_tdoa(pb), g = solve_tdoa_general(pb);
+    ASSERT_EQ(f.status, g.status) << "trial " << t;
+    if (f.status != SolveStatus::kOk) continue;
+    ++compared;
+    mismatches += f.iterations != g.iterations;
+    EXPECT_LT((f.p_world - g.p_world).norm(), 1e-9) << "trial " << t;
+    // Stationary: J^T C^-1 r = 0 at the estimate, relative to |J^T C^-1| |r|.
+    MatX J(static_cast<Eigen::Index>(pb.pairs.size()), 3);
+    for (std::size_t k = 0; k < pb.pairs.size(); ++k) {
+      const auto& pr = pb.pairs[k];
+      const Vec3 ub = (f.p_world - pb.anchors[pr.b]).normalized(), ua = (f.p_world - pb.anchors[pr.a]).normalized();
+      J.row(static_cast<Eigen::Index>(k)) = (ub - ua).transpose();
+    }
+    const MatX CiJ = tdoa_covariance(pb).ldlt().solve(J);
+    const Vec3 grad = CiJ.transpose() * f.residuals_m;
+    EXPECT_LT(grad.norm(), 1e-6 * CiJ.norm() * std::max(1.0, f.residuals_m.norm())) << "trial " << t;
+  }
+  std::printf("[ noisy    ] %d solves compared, %d with another iteration count\n", compared, mismatches);
+  EXPECT_GE(compared, 190);
+  EXPECT_LE(mismatches, compared / 50);
 }
 
 TEST(FixedTdoa, DegenerateAndInvalidCasesHaveTheGeneralStatuses) {
@@ -421,20 +486,20 @@ TEST(FixedTdoa, TheLinearizationPredictsTheSolutionsChangeWithItsDifferences) {
       ASSERT_TRUE(lin.valid) << name(m);
       EXPECT_EQ(lin.dim, D);
       ASSERT_EQ(lin.m, static_cast<int>(obs.size()));
-      EXPECT_LT((lin.p - p).norm(), 1e-6) << name(m);
+      EXPECT_LT((lin.p_world - p).norm(), 1e-6) << name(m);
       EXPECT_EQ(lin.ref, frame(kLab[0])) << name(m);
       EXPECT_LT((lin.cov.template topLeftCorner<D, D>() - sol.cov).norm(), 1e-15) << name(m);
-      EXPECT_LT((solver.predict(lin) - lin.p).norm(), 1e-9) << name(m);  // its own differences: no step
+      EXPECT_LT((solver.predict(lin) - lin.p_world).norm(), 1e-9) << name(m);  // its own differences: no step
       double max_h = 0, max_j = 0, max_k = 0;
       constexpr double kEps_m = 1e-3, kStep_m = 1e-6;
       const auto h_at = [&](const Vec3& q, int k) { return dist(q, kLab[k + 1], m) - dist(q, kLab[0], m); };
       for (int k = 0; k < lin.m; ++k) {
         const auto& row = lin.rows[k];
-        max_h = std::max(max_h, std::abs(row.h - h_at(lin.p, k)));
+        max_h = std::max(max_h, std::abs(row.h - h_at(lin.p_world, k)));
         for (int i = 0; i < D; ++i) {
           Vec3 e = Vec3::Zero();
           e(i) = kStep_m;
-          max_j = std::max(max_j, std::abs(row.j[i] - (h_at(lin.p + e, k) - h_at(lin.p - e, k)) / (2 * kStep_m)));
+          max_j = std::max(max_j, std::abs(row.j[i] - (h_at(lin.p_world + e, k) - h_at(lin.p_world - e, k)) / (2 * kStep_m)));
         }
         EXPECT_EQ(Vec3(row.ax, row.ay, row.az), frame(kLab[k + 1])) << name(m);
         Vec3 side[2], predicted[2];
@@ -443,7 +508,7 @@ TEST(FixedTdoa, TheLinearizationPredictsTheSolutionsChangeWithItsDifferences) {
           moved[static_cast<std::size_t>(k)].ddiff_m += sgn ? kEps_m : -kEps_m;
           ASSERT_EQ(solver.load(kLab[0], 0.15, moved), SolveStatus::kOk);
           predicted[sgn] = solver.predict(lin);
-          const auto s2 = solver.solve(&lin.p);
+          const auto s2 = solver.solve(&lin.p_world);
           ASSERT_EQ(s2.status, SolveStatus::kOk) << name(m);
           side[sgn] = solver.to_world(s2.p);
         }
@@ -463,8 +528,8 @@ TEST(FixedTdoa, TheLinearizationPredictsTheSolutionsChangeWithItsDifferences) {
 }
 
 // A tag's next cycle: solve(lin) takes the step the last solve's linear model predicts before
-// evaluating anything. It must end where solve(&lin.p) ends (both within the tolerance of the
-// 1 nm solve), and a prediction it refuses leaves exactly solve(&lin.p)'s path, one iteration
+// evaluating anything. It must end where solve(&lin.p_world) ends (both within the tolerance of the
+// 1 nm solve), and a prediction it refuses leaves exactly solve(&lin.p_world)'s path, one iteration
 // later. Each case is one static tag over two cycles with independent noise.
 TEST(FixedTdoa, ASolveFromTheLastLinearizationEndsWhereASolveFromItsPointEnds) {
   WarmStarts warm(announced(20261223));
@@ -489,9 +554,9 @@ TEST(FixedTdoa, ASolveFromTheLastLinearizationEndsWhereASolveFromItsPointEnds) {
         if (solver.solve(&start, &lin).status != SolveStatus::kOk) continue;
         ASSERT_TRUE(lin.valid);
         ASSERT_EQ(solver.load(pb2, loose), SolveStatus::kOk);
-        const auto a = solver.solve(lin), b = solver.solve(&lin.p);
+        const auto a = solver.solve(lin), b = solver.solve(&lin.p_world);
         ASSERT_EQ(solver.load(pb2, tight), SolveStatus::kOk);
-        const auto c = solver.solve(&lin.p);
+        const auto c = solver.solve(&lin.p_world);
         if (a.status != SolveStatus::kOk || b.status != SolveStatus::kOk || c.status != SolveStatus::kOk) continue;
         ++compared;
         it_lin += a.iterations;
@@ -517,7 +582,7 @@ TEST(FixedTdoa, ASolveFromTheLastLinearizationEndsWhereASolveFromItsPointEnds) {
   }
 }
 
-// solve(lin) falls back to solve(&lin.p) exactly when its prediction cannot be used: taken on
+// solve(lin) falls back to solve(&lin.p_world) exactly when its prediction cannot be used: taken on
 // other anchors (or another reference or height), or a step that raises the cost (here a model
 // turned around); and to the closed-form start when it is not valid.
 TEST(FixedTdoa, ALinearizationThatDoesNotApplyLeavesThePlainSolve) {
@@ -543,19 +608,19 @@ TEST(FixedTdoa, ALinearizationThatDoesNotApplyLeavesThePlainSolve) {
   moved[3].x() += 0.01;
   TdoaProblem other = make(moved, Vec3(6.2, 3.1, 1.1), Mode::k3d, 0, true, noise, sigma);
   ASSERT_EQ(s.load(other, o), SolveStatus::kOk);
-  EXPECT_TRUE(same(s.solve(lin), s.solve(&lin.p)));
+  EXPECT_TRUE(same(s.solve(lin), s.solve(&lin.p_world)));
   // Another reference (A1), the same anchors otherwise.
   other = make(kLab, Vec3(6.2, 3.1, 1.1), Mode::k3d, 1, true, noise, sigma);
   ASSERT_EQ(s.load(other, o), SolveStatus::kOk);
-  EXPECT_TRUE(same(s.solve(lin), s.solve(&lin.p)));
-  EXPECT_EQ(s.predict(lin), lin.p);  // (other anchors: no prediction)
+  EXPECT_TRUE(same(s.solve(lin), s.solve(&lin.p_world)));
+  EXPECT_EQ(s.predict(lin), lin.p_world);  // (other anchors: no prediction)
   // The right anchors, a model that points the wrong way: refused, one iteration later.
   other = make(kLab, Vec3(6.3, 3.2, 1.0), Mode::k3d, 0, true, noise, sigma);
   ASSERT_EQ(s.load(other, o), SolveStatus::kOk);
   FixedTdoa<3>::Linearization wrong = lin;
   for (auto& row : wrong.rows)
     for (double& v : row.j) v *= -3;
-  const auto refused = s.solve(wrong), plain = s.solve(&lin.p);
+  const auto refused = s.solve(wrong), plain = s.solve(&lin.p_world);
   EXPECT_EQ(refused.p, plain.p);
   EXPECT_EQ(refused.iterations, plain.iterations + 1);
   const auto kept = s.solve(lin);  // the true model: kept, and the same minimum

@@ -8,23 +8,21 @@
 /// Sherman-Morrison, C^-1 = D^-1 - c (D^-1 1)(D^-1 1)^T with D = diag(s_k^2) and
 /// c = 1 / (1 / s_r^2 + sum_k 1 / s_k^2), so no m x m matrix is ever formed or factorised.
 ///
-/// `FixedTdoa<Dim, MaxPairs>` is the same algorithm as the general path of tdoa.cpp, specialised
-/// to that structure and kept on Eigen fixed-capacity storage (like FixedMultilateration):
+/// `FixedTdoa<Dim, MaxPairs>` is this storage of the one TDoA algorithm, detail::TdoaCore
+/// (detail/tdoa_core.hpp), on Eigen fixed-capacity arrays (like FixedMultilateration); the dense
+/// storage of tdoa.cpp (any pair graph, any covariance) runs the same code:
 ///  - closed form: Chan & Ho (1994) on q = p - a_r, 2 b_k^T q + 2 delta_k rho_r = |b_k|^2 -
 ///    delta_k^2 (b_k = a_k - a_r) weighted by (B C_delta B)^-1, B = diag(rho_k); candidates
 ///    Chan's step 1, step 2 and the two roots of the spherical-intersection quadratic, each pass
-///    keeping the one with the smallest whitened TDoA cost; pass 1 with B = I, pass 2 with B at
-///    the best estimate (solve_tdoa_linear uses both, solve_tdoa's start only the first);
+///    keeping the one with the smallest whitened TDoA cost (detail::chan_pass); pass 1 with
+///    B = I, pass 2 with B at the best estimate (solve_tdoa_linear uses both, solve_tdoa's start
+///    only the first);
 ///  - refinement: Levenberg-Marquardt with Marquardt's diagonal scaling on the whitened
 ///    differences, taking the exact (Newton) Hessian J^T C^-1 J - sum_i c_i (I - u_i u_i^T) /
-///    rho_i whenever it is positive definite; cov = (J^T C^-1 J)^-1 at the estimate;
-///  - the chord stop: after an accepted step no longer than kTdoaChordSteps tolerances, that
-///    step's factorisation applied to the new gradient gives the next step to within about
-///    |step| / rho relative (the Hessian changes that little over it); when that chord step
-///    is under half the tolerance it is taken as the last one, which saves the final Hessian
-///    and factorisation a solve spends only to find its step below the tolerance;
-///  - the same Options, statuses, iteration count and fallback points as solve_tdoa;
-///  - beyond the general path: a solve can leave its solution's linear model
+///    rho_i whenever it is positive definite, the chord stop and the stationary-point exit
+///    (kOk or kStalled) of TdoaCore::gn_impl; cov = (J^T C^-1 J)^-1 at the estimate;
+///  - what this storage gives: one pass over the anchors per model evaluation, two anchors at
+///    a time, nothing allocated; and a solve can leave its solution's linear model
 ///    (FixedTdoaLinearization) for the next solve of the same anchors, solve(lin), whose first
 ///    step is the Gauss-Newton step that model predicts (a DTDoA tag's next cycle).
 /// solve_tdoa / solve_tdoa_linear route every problem that fits (fits()) through it, via
@@ -51,8 +49,7 @@
 #include "uwb/core/status.hpp"
 #include "uwb/core/types.hpp"
 #include "uwb/solve/fixed_multilateration.hpp"
-#include "uwb/solve/detail/chan_roots.hpp"
-#include "uwb/solve/detail/small_cholesky.hpp"
+#include "uwb/solve/detail/tdoa_core.hpp"
 #include "uwb/solve/problem.hpp"
 
 namespace uwb::solve {
@@ -87,7 +84,7 @@ struct FixedTdoaLinearization {
   };
   bool valid = false;          ///< taken from a solve that converged (status kOk)
   int dim = 0, m = 0;          ///< that solve's Dim and number of differences (rows in use)
-  Vec3 p = Vec3::Zero();       ///< its solution (site frame; in 2-D z is the known height, or 0)
+  Vec3 p_world = Vec3::Zero(); ///< its solution (site frame; in 2-D z is the known height, or 0)
   Vec3 ref = Vec3::Zero();     ///< its reference anchor
   double z_fixed = 0;          ///< its known height (2-D) ...
   bool planar = false;         ///< ... or planar mode
@@ -100,7 +97,7 @@ struct FixedTdoaLinearization {
     valid = o.valid;
     dim = o.dim;
     m = o.m;
-    p = o.p;
+    p_world = o.p_world;
     ref = o.ref;
     z_fixed = o.z_fixed;
     planar = o.planar;
@@ -109,36 +106,20 @@ struct FixedTdoaLinearization {
   }
 };
 
-namespace detail {
-// The constants of the general path (src/solve/tdoa.cpp), which this path must reproduce.
-/// Ranges shorter than this get this value in Chan's weight B and leave the Newton curvature [m].
-inline constexpr double kTdoaMinWeightRange_m = 1e-3;
-/// Marquardt scaling floor, relative to the largest diagonal entry of the normal matrix.
-inline constexpr double kTdoaDiagonalFloor = 1e-9;
-/// Damping beyond which no descent direction is left: the iterate is a minimum to rounding if
-/// the undamped step there is below the step tolerance (kOk), else kStalled.
-inline constexpr double kTdoaMaxLambda = 1e12;
-/// The shortest fraction of a rejected step the line search of gn_impl tries.
-inline constexpr double kTdoaBacktrackMin = 0.1;
-/// Relative rounding of the whitened cost (about the residuals' rounding times their count).
-inline constexpr double kTdoaCostRounding = 64 * std::numeric_limits<double>::epsilon();
-/// Chan's weight refresh passes of the closed form (solve_tdoa_linear).
-inline constexpr int kTdoaLinearPasses = 2;
-/// The chord stop of gn_impl (and of tdoa.cpp's) follows accepted steps of at most this many
-/// step tolerances: over 1 cm at DTDoA's 1e-4 m the Hessian changes by about 1 cm / rho.
-inline constexpr double kTdoaChordSteps = 100;
-}  // namespace detail
 
 template <int Dim, int MaxPairs = kFixedTdoaCapacity>
-class FixedTdoa {
-  static_assert(Dim == 2 || Dim == 3, "Dim must be 2 or 3");
+class FixedTdoa : public detail::TdoaCore<FixedTdoa<Dim, MaxPairs>, Dim> {
   static_assert(MaxPairs > 0, "MaxPairs must be a fixed capacity");
+  using Base = detail::TdoaCore<FixedTdoa<Dim, MaxPairs>, Dim>;
+  friend Base;  // the algorithm calls evaluate_point() and hessian() of this storage
 
  public:
-  using VecD = Eigen::Matrix<double, Dim, 1>;
-  using MatD = Eigen::Matrix<double, Dim, Dim>;
+  using typename Base::VecD;
+  using typename Base::MatD;
+  using typename Base::Solution;
   using VecN = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, MaxPairs, 1>;
-  using Solution = FixedSolution<Dim>;
+  using Base::size;
+  using Base::to_world;
   using Linearization = FixedTdoaLinearization<MaxPairs>;
 
   /// True when the problem has the reference-shared form this class solves: no explicit
@@ -253,15 +234,6 @@ class FixedTdoa {
     return finish_load(m, c / (m + 1));
   }
 
-  int size() const { return m_; }
-
-  /// Solved coordinates -> site frame (2-D: z is the known height, or 0 in planar mode).
-  Vec3 to_world(const VecD& x) const {
-    Vec3 p(0, 0, z_fixed_);
-    p.template head<Dim>() = x;
-    return p;
-  }
-
   /// Residual (measured - predicted) of difference k at x, in the sign it was loaded with.
   double residual(int k, const VecD& x) const {
     const Vec3 p = to_world(x);
@@ -303,31 +275,31 @@ class FixedTdoa {
     return refine(x, pts, 0, lin);
   }
 
-  /// Where solve(from) takes its first step, for the loaded differences (site frame): from.p
+  /// Where solve(from) takes its first step, for the loaded differences (site frame): from.p_world
   /// plus the Gauss-Newton step there, from.cov J^T C^-1 (delta - h) with this problem's
-  /// weights; from.p itself when `from` does not apply (not valid, or other anchors, reference
-  /// or height). With noise-free differences near those of `from`, predict() - from.p is the
+  /// weights; from.p_world itself when `from` does not apply (not valid, or other anchors, reference
+  /// or height). With noise-free differences near those of `from`, predict() - from.p_world is the
   /// solution's first-order change.
   Vec3 predict(const Linearization& from) const {
-    if (!from.valid || m_ < Dim || !same_anchors(from)) return from.p;
+    if (!from.valid || m_ < Dim || !same_anchors(from)) return from.p_world;
     double cost0 = 0;
-    return to_world(from.p.template head<Dim>() + predicted_step(from, cost0));
+    return to_world(from.p_world.template head<Dim>() + predicted_step(from, cost0));
   }
 
   /// The next solve after one that left `from` (a DTDoA tag's next cycle: the same anchors, the
-  /// differences changed): solve(&from.p), except that its first step is the Gauss-Newton step
-  /// of predict(), taken without evaluating the model at from.p (from.cov stands in for the
+  /// differences changed): solve(&from.p_world), except that its first step is the Gauss-Newton step
+  /// of predict(), taken without evaluating the model at from.p_world (from.cov stands in for the
   /// normal matrix there). The step is kept, as Levenberg-Marquardt keeps a step, when it does
   /// not raise the whitened cost (known at p from the residuals delta - h there); else the solve
-  /// goes on from p as solve(&from.p) does, one model evaluation later. The step counts as an
+  /// goes on from p as solve(&from.p_world) does, one model evaluation later. The step counts as an
   /// iteration. When `from` is not valid, or was taken on other anchors, reference or height
-  /// (or Options::max_iterations is 1): solve(&from.p), or the closed-form start when it is not
+  /// (or Options::max_iterations is 1): solve(&from.p_world), or the closed-form start when it is not
   /// valid. `lin` as in solve().
   Solution solve(const Linearization& from, Linearization* lin = nullptr) const {
     if (!from.valid) return solve(nullptr, lin);
-    if (m_ < Dim || max_iterations_ < 2 || !same_anchors(from)) return solve(&from.p, lin);
+    if (m_ < Dim || max_iterations_ < 2 || !same_anchors(from)) return solve(&from.p_world, lin);
     if (lin) lin->valid = false;
-    VecD x = from.p.template head<Dim>();
+    VecD x = from.p_world.template head<Dim>();
     if ((to_world(x) - centroid_).norm() > max_distance_) return finish(centroid_.template head<Dim>(), SolveStatus::kDiverged);
     double cost0 = 0;
     const VecD dx = predicted_step(from, cost0);
@@ -343,14 +315,17 @@ class FixedTdoa {
   }
 
  private:
+  using Base::m_, Base::centroid_, Base::max_iterations_, Base::step_tol_, Base::max_distance_,
+      Base::rcond_min_, Base::planar_, Base::z_fixed_;
+  using Base::frame, Base::finish, Base::cost_at;
   using VecD1 = Eigen::Matrix<double, Dim + 1, 1>;
   using MatD1 = Eigen::Matrix<double, Dim + 1, Dim + 1>;
 
   struct Point;
 
-  /// The Gauss-Newton step at from.p (same anchors) for the loaded differences, from.cov
+  /// The Gauss-Newton step at from.p_world (same anchors) for the loaded differences, from.cov
   /// J^T C^-1 r with r = delta - h, J^T C^-1 r = sum_k w_k r_k j_k - c (sum_k w_k j_k)
-  /// (sum_k w_k r_k) by Sherman-Morrison; and the whitened cost at from.p in `cost0`.
+  /// (sum_k w_k r_k) by Sherman-Morrison; and the whitened cost at from.p_world in `cost0`.
   VecD predicted_step(const Linearization& from, double& cost0) const {
     double s = 0, wr = 0;
     VecD wjr = VecD::Zero(), wj = VecD::Zero();
@@ -374,9 +349,7 @@ class FixedTdoa {
   /// with `lin` its linear model.
   Solution refine(VecD x, Point* pts, int iterations, Linearization* lin) const {
     const Point* last = nullptr;
-    const SolveStatus st = gn_impl(x, pts, iterations, &last);
-    Solution out = finish(x, st, last);
-    out.iterations = iterations;
+    Solution out = Base::refine(x, pts, iterations, &last);
     if (lin && last && out.status == SolveStatus::kOk) linearize(out, *last, *lin);
     return out;
   }
@@ -408,7 +381,7 @@ class FixedTdoa {
     }
     lin.dim = Dim;
     lin.m = m_;
-    lin.p = to_world(out.p);
+    lin.p_world = to_world(out.p);
     lin.ref = ref_;
     lin.z_fixed = z_fixed_;
     lin.planar = planar_;
@@ -419,15 +392,7 @@ class FixedTdoa {
   /// Takes valid options into the members below (and options_); kInvalidInput otherwise.
   SolveStatus load_options(const Options& opts) {
     options_loaded_ = false;
-    if (!opts.validate().empty()) return SolveStatus::kInvalidInput;
-    UWB_CHECK(opts.dim == Dim, "FixedTdoa: opts.dim must equal Dim");
-    max_iterations_ = opts.max_iterations;
-    step_tol_ = opts.step_tolerance_m;
-    lambda0_ = opts.lm_initial_lambda;
-    max_distance_ = opts.max_distance_m;
-    rcond_min_ = opts.degenerate_rcond;
-    planar_ = Dim == 2 && !opts.known_height_m;
-    z_fixed_ = Dim == 2 && opts.known_height_m ? *opts.known_height_m : 0.0;
+    if (const SolveStatus s = this->take_options(opts); s != SolveStatus::kOk) return s;
     options_ = opts;
     options_loaded_ = true;
     return SolveStatus::kOk;
@@ -440,9 +405,6 @@ class FixedTdoa {
     hy_[k] = a.y();
     hz_[k] = a.z();
   }
-
-  /// The measurement frame of the general path: planar mode drops the anchors' z.
-  Vec3 frame(const Vec3& a) const { return planar_ ? Vec3(a.x(), a.y(), 0.0) : a; }
 
   SolveStatus finish_load(int m, const Vec3& centroid) {
     centroid_ = centroid;
@@ -457,13 +419,6 @@ class FixedTdoa {
     c_ = 1.0 / (1.0 / s2ref_ + wsum_);
     m_ = m;
     return SolveStatus::kOk;
-  }
-
-  /// The whitened cost r^T C^-1 r at x (evaluate_point's).
-  double cost_at(const VecD& x) const {
-    Point pt;
-    evaluate_point(x, pt);
-    return pt.cost;
   }
 
   /// The closed form (file comment; linear_impl of tdoa.cpp). On kOk, x holds the estimate.
@@ -516,41 +471,9 @@ class FixedTdoa {
       }
       N1.noalias() -= (c_ * Gv) * Gv.transpose();
       Gh -= (c_ * vh) * Gv;  // G^T W1 h
-      // Spherical intersection: q(rho) = qa + qb rho, then rho^2 = |q(rho)|^2 + cz^2.
-      const MatD M = N1.template topLeftCorner<Dim, Dim>();
-      Eigen::LLT<MatD> lltm(M);
-      if (lltm.info() != Eigen::Success || !(lltm.rcond() >= rcond_min_)) {
+      if (!detail::chan_pass<Dim>(N1, Gh, cz, rcond_min_, consider)) {
         if (pass == 0) return SolveStatus::kDegenerateGeometry;  // anchors do not span the space
         break;
-      }
-      const VecD qa = lltm.solve(Gh.template head<Dim>());
-      const VecD qb = -lltm.solve(N1.template topRightCorner<Dim, 1>());  // Gq^T W1 g
-      detail::chan_range_roots(qa, qb, cz, consider);
-      // Chan's step 1: theta = [q; rho_r] free.
-      Eigen::LLT<MatD1> llt1(N1);
-      if (llt1.info() == Eigen::Success && llt1.rcond() >= rcond_min_) {
-        const VecD1 theta = llt1.solve(Gh);
-        consider(theta.template head<Dim>());
-        // Chan's step 2: h' = [q_k^2; rho^2 - cz^2], G' = [I; 1^T], weight B'^-1 N1 B'^-1.
-        VecD1 hp, bp;
-        for (int k = 0; k <= Dim; ++k) {
-          bp(k) = std::abs(theta(k)) > 1e-12 ? theta(k) : 1e-12;
-          hp(k) = theta(k) * theta(k);
-        }
-        hp(Dim) -= cz * cz;
-        MatD1 Wp = N1;
-        for (int i = 0; i <= Dim; ++i)
-          for (int j = 0; j <= Dim; ++j) Wp(i, j) /= bp(i) * bp(j);
-        Eigen::Matrix<double, Dim + 1, Dim> Gp = Eigen::Matrix<double, Dim + 1, Dim>::Zero();
-        Gp.template topRows<Dim>().setIdentity();
-        Gp.row(Dim).setOnes();
-        Eigen::LLT<MatD> llt2(Gp.transpose() * Wp * Gp);
-        if (llt2.info() == Eigen::Success) {
-          const VecD z2 = llt2.solve(Gp.transpose() * (Wp * hp));
-          VecD q;
-          for (int k = 0; k < Dim; ++k) q(k) = std::copysign(std::sqrt(std::max(0.0, z2(k))), theta(k));
-          consider(q);
-        }
       }
       if (!std::isfinite(best_cost)) break;
       const Vec3 p = to_world(best);
@@ -672,170 +595,6 @@ class FixedTdoa {
     return H;
   }
 
-  /// Where no damped step lowers the cost: a minimum to rounding (kOk) when the undamped
-  /// Gauss-Newton step N^-1 g there is shorter than the step tolerance, else kStalled (the
-  /// gradient is not zero: a kink such as the tag on an anchor, or rounding far from a minimum).
-  /// (Out of line and cold: reached only after the damping was raised, it stays out of the hot
-  /// loop's code.)
-  [[gnu::noinline, gnu::cold]] SolveStatus stationary(const Point& pt) const {
-    MatD L;
-    if (!detail::cholesky(pt.N, L)) return SolveStatus::kDegenerateGeometry;
-    const VecD dx = detail::cholesky_solve(L, pt.g);
-    return detail::all_finite(dx) && dx.squaredNorm() < step_tol_ * step_tol_ ? SolveStatus::kOk
-                                                                             : SolveStatus::kStalled;
-  }
-
-  /// Levenberg-Marquardt / Newton from x (gn_impl of tdoa.cpp), with the model at x in pts[0] (of two)
-  /// and `iterations` counting on from the steps taken before. Returns kOk, kMaxIterations,
-  /// kDiverged, kDegenerateGeometry or kStalled (stationary()); x is the last accepted iterate. When it stops on a step
-  /// shorter than the tolerance, `last` points to the model (normal matrix, cost) at the iterate
-  /// that step was taken from, within step_tol_ of x; else it is left null.
-  SolveStatus gn_impl(VecD& x, Point* pts, int& iterations, const Point** last) const {
-    // The model at the iterate and at the trial point; an accepted step flips `cur`.
-    int cur = 0;
-    MatD Ad, L;
-    VecD dx, xn, diag;
-    double cost = pts[0].cost;
-    double lambda = lambda0_, nu = 2.0;
-    const double step_tol2 = step_tol_ * step_tol_, max_d2 = max_distance_ * max_distance_;
-    const double chord_max2 = detail::kTdoaChordSteps * detail::kTdoaChordSteps * step_tol2;
-    for (int it = 0; it < max_iterations_; ++it) {
-      const MatD& N = pts[cur].N;
-      const MatD Hn = hessian(pts[cur]);
-      const VecD& g = pts[cur].g;
-      const double dmax = N.diagonal().maxCoeff();
-      if (!(dmax > 0) || !std::isfinite(dmax)) return SolveStatus::kDegenerateGeometry;
-      diag = N.diagonal().cwiseMax(detail::kTdoaDiagonalFloor * dmax);
-      // Newton's Hessian (evaluate_point) where, damped, it is positive definite, else
-      // Gauss-Newton's N. The damped factorisation decides and is the first trial's: a
-      // non-finite Hn fails it (every entry of a symmetric 3x3 reaches a pivot).
-      Ad = Hn;
-      Ad.diagonal() += lambda * diag;
-      bool newton = detail::cholesky(Ad, L);
-      bool factored = newton;
-      for (;;) {  // inner loop: raise the damping until the step lowers the cost
-        ++iterations;
-        if (!factored) {
-          Ad = newton ? Hn : N;
-          Ad.diagonal() += lambda * diag;
-          // N (semi-definite) plus damping, or Hn plus damping that factored before: a failed
-          // factorisation is rounding on a degenerate problem.
-          if (!detail::cholesky(Ad, L)) return SolveStatus::kDegenerateGeometry;
-        }
-        factored = false;
-        dx = detail::cholesky_solve(L, g);
-        if (!detail::all_finite(dx)) return SolveStatus::kDegenerateGeometry;
-        xn = x + dx;
-        if (dx.squaredNorm() < step_tol2) {
-          // Short because damped? (Only once the damping has been raised in this solve.)
-          if (lambda > lambda0_) {
-            if (const SolveStatus st = stationary(pts[cur]); st != SolveStatus::kOk) return st;
-          }
-          x = xn;
-          *last = &pts[cur];
-          return SolveStatus::kOk;
-        }
-        Point& trial = pts[1 - cur];
-        evaluate_point(xn, trial);
-        const double cost_n = trial.cost;
-        // A step whose predicted decrease is below the cost's rounding is taken as it is (as in
-        // tdoa.cpp): there the comparison is decided by rounding.
-        if (cost_n <= cost || 0.5 * dx.dot(g) <= detail::kTdoaCostRounding * (cost + m_)) {
-          x = xn;
-          cur = 1 - cur;
-          cost = cost_n;
-          lambda = std::max(lambda / 3.0, 1e-15);
-          nu = 2.0;
-          if ((to_world(x) - centroid_).squaredNorm() > max_d2) return SolveStatus::kDiverged;
-          // The chord stop (file comment): a short step's factorisation, applied to the new
-          // gradient, gives the next step; under half the tolerance it is the last one.
-          if (dx.squaredNorm() <= chord_max2 && iterations < max_iterations_) {
-            const VecD dc = detail::cholesky_solve(L, trial.g);
-            if (dc.squaredNorm() < 0.25 * step_tol2 && detail::all_finite(dc)) {
-              ++iterations;
-              x += dc;
-              *last = &pts[cur];  // the trial, accepted above
-              return SolveStatus::kOk;
-            }
-          }
-          break;
-        }
-        if (iterations >= max_iterations_) return SolveStatus::kMaxIterations;
-        // A Newton step that raised the cost: its model is the one that failed (near a
-        // singular Hessian the step runs metres to tens of metres), so the same damping is
-        // tried once on Gauss-Newton's positive semi-definite model before any shortening.
-        if (newton) {
-          newton = false;
-          continue;
-        }
-        // The step overshot. Along it the cost is close to a parabola through f(0) = cost,
-        // f'(0) = -2 g.dx and f(1) = cost_n: try its minimum (one evaluation, no factorisation)
-        // before raising the damping, which from lambda0 needs several rejected steps to
-        // shorten the step at all.
-        const double s = dx.dot(g);
-        const double a = std::max(detail::kTdoaBacktrackMin, s / (cost_n - cost + 2.0 * s));
-        xn = x + a * dx;
-        ++iterations;
-        evaluate_point(xn, trial);
-        if (trial.cost < cost) {
-          x = xn;
-          cur = 1 - cur;
-          cost = trial.cost;
-          if ((to_world(x) - centroid_).squaredNorm() > max_d2) return SolveStatus::kDiverged;
-          break;
-        }
-        lambda *= nu;
-        nu *= 2.0;
-        if (lambda > detail::kTdoaMaxLambda) return stationary(pts[cur]);
-        if (iterations >= max_iterations_) return SolveStatus::kMaxIterations;
-      }
-      if (iterations >= max_iterations_) return SolveStatus::kMaxIterations;
-    }
-    return SolveStatus::kMaxIterations;
-  }
-
-  /// The solution at x: cost, covariance (J^T C^-1 J)^-1, status; an unusable status falls back
-  /// to x when finite and near, else the centroid (finish of tdoa.cpp).
-  /// With `last` (a converged gn_impl), N and the cost are taken from the last iterate, within
-  /// the step tolerance of x, instead of being evaluated again at x: the covariance then differs
-  /// by about step_tol_ / (distance to the anchors) relative, the cost by far less.
-  Solution finish(const VecD& x, SolveStatus st, const Point* last = nullptr) const {
-    Solution out;
-    const Vec3 p = to_world(x);
-    const bool near = detail::all_finite(p) && (p - centroid_).norm() <= max_distance_;
-    if ((st == SolveStatus::kOk || st == SolveStatus::kMaxIterations) && !near) st = SolveStatus::kDiverged;
-    if (st == SolveStatus::kOk || st == SolveStatus::kMaxIterations) {
-      MatD N;
-      double cost = 0;
-      if (last && st == SolveStatus::kOk) {
-        N = last->N;
-        cost = last->cost;
-      } else {
-        Point pt;
-        evaluate_point(x, pt);
-        N = pt.N;
-        cost = pt.cost;
-      }
-      // cov = N^-1 by Cholesky; the geometry is degenerate when N is not positive definite or
-      // its reciprocal 1-norm condition, exact at this size, is below the option's bound.
-      MatD L;
-      if (detail::cholesky(N, L)) {
-        out.cov = detail::cholesky_inverse(L);
-        if (1.0 / (detail::norm1(N) * detail::norm1(out.cov)) >= rcond_min_) {
-          out.p = x;
-          out.cost = cost;
-          out.status = st;
-          if (detail::all_finite(out.cov)) return out;
-        }
-      }
-      st = SolveStatus::kDegenerateGeometry;
-    }
-    out.p = near ? x : VecD(centroid_.template head<Dim>());
-    out.cov.setZero();
-    out.cost = cost_at(out.p);
-    out.status = st;
-    return out;
-  }
 
   // The loaded problem as plain arrays (evaluate_point's loop takes them two at a time): the
   // other anchors' x, y, z (measurement frame), delta_k = d(p, a_k) - d(p, ref) and 1 / s_k^2,
@@ -843,13 +602,8 @@ class FixedTdoa {
   alignas(16) double hx_[kPadded], hy_[kPadded], hz_[kPadded], hd_[kPadded], hw_[kPadded];
   double sign_[kPadded];
   int mp_ = 0;
-  Vec3 ref_ = Vec3::Zero(), centroid_ = Vec3::Zero();
+  Vec3 ref_ = Vec3::Zero();
   double s2ref_ = 1, wsum_ = 0, c_ = 0;
-  int m_ = 0;
-  int max_iterations_ = 20;
-  double step_tol_ = 1e-9, lambda0_ = 1e-3, max_distance_ = 1e6, rcond_min_ = 1e-10;
-  bool planar_ = false;
-  double z_fixed_ = 0;
   bool options_loaded_ = false;
   Options options_;  // what set_options last took (options_loaded_)
 };

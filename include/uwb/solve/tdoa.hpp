@@ -4,8 +4,9 @@
 /// pairs re-expressed against a reference) and non-linear weighted LS refinement with the full
 /// correlated covariance of the differences (TdoaProblem's noise model). Works with the tag
 /// outside the anchors' convex hull. Uses the same Options / Result as multilateration.
-/// Pair sets that share one reference anchor (DTDoA) go through the allocation-free FixedTdoa of
-/// fixed_tdoa.hpp (same algorithm and statuses); others through the general implementation.
+/// One algorithm (detail::TdoaCore, detail/tdoa_core.hpp) on two storages: pair sets that share
+/// one reference anchor (DTDoA) go through the allocation-free FixedTdoa of fixed_tdoa.hpp,
+/// others through the dense storage (dynamic matrices, any pair graph and covariance).
 #pragma once
 
 #include "uwb/solve/problem.hpp"
@@ -20,9 +21,11 @@ Result solve_tdoa_linear(const TdoaProblem& problem, const Options& opts = {});
 Result solve_tdoa(const TdoaProblem& problem, const Options& opts = {},
                   const Vec3* initial = nullptr);
 
-/// The general implementations (any pair graph, any covariance, dynamic matrices).
-/// solve_tdoa_linear / solve_tdoa use them when the fixed path (fixed_tdoa.hpp: pairs sharing
-/// one reference anchor, per-anchor sigma, at most kFixedTdoaCapacity pairs) does not apply.
+/// The same algorithm on the dense storage (any pair graph, any covariance, dynamic matrices).
+/// solve_tdoa_linear / solve_tdoa use it when the fixed storage (fixed_tdoa.hpp: pairs sharing
+/// one reference anchor, per-anchor sigma, at most kFixedTdoaCapacity pairs) does not apply;
+/// called directly on a problem that fits both, it gives the fixed storage's status and
+/// iteration count and its estimate to rounding.
 Result solve_tdoa_linear_general(const TdoaProblem& problem, const Options& opts = {});
 Result solve_tdoa_general(const TdoaProblem& problem, const Options& opts = {},
                           const Vec3* initial = nullptr);
