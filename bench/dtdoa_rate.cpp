@@ -32,6 +32,8 @@
 #include "uwb/sim/simulator.hpp"
 #include "uwb/sync/dtdoa.hpp"
 
+#include "../src/sync/dtdoa_internal.hpp"  // the dense-solver side-by-side
+
 namespace {
 
 using namespace uwb;
@@ -129,13 +131,16 @@ void reserve_touched(std::vector<T>& v, std::size_t n, const T& value) {
   v.clear();
 }
 
-Run time_pipeline(const Site& site, const std::vector<Record>& recs, sync::DtdoaOptions o) {
+// dense: the tags solve on the dense storage of the TDoA algorithm (solve_tdoa_general), the
+// benchmark's side-by-side, through the pipeline's private header.
+Run time_pipeline(const Site& site, const std::vector<Record>& recs, sync::DtdoaOptions o, bool dense = false) {
   o.emit_tdoa = false;
   std::vector<Record> out;
   // Before the heap is read: only the engine's own is counted.
   reserve_touched(out, recs.size() / 8, Record(PositionRecord{}));
   const double heap0 = heap_in_use();
   sync::DtdoaEngine engine(site, o);
+  if (dense) sync::detail::DtdoaEngineAccess::use_dense_solver(engine);
   const auto t0 = std::chrono::steady_clock::now();
   for (const Record& r : recs) engine.push(r, out);
   engine.flush(out);
@@ -187,7 +192,7 @@ std::vector<sync::DtdoaTag> make_tags(const Site& site, const sync::DtdoaOptions
   std::vector<sync::DtdoaTag> pipes;
   pipes.reserve(static_cast<std::size_t>(tags));
   const auto clocks =
-      shared_fits ? std::make_shared<sync::DtdoaAnchorClocks>(site.anchors.size(), o.anchor_sync) : nullptr;
+      shared_fits ? sync::make_anchor_clocks(site.anchors.size(), o.anchor_sync) : nullptr;
   const auto shared_site = std::make_shared<const Site>(site);
   const auto shared_opts = std::make_shared<const sync::DtdoaOptions>(o);
   for (int i = 0; i < tags; ++i)
@@ -334,8 +339,6 @@ int main(int argc, char** argv) {
     o.solver.dim = 2;
     o.solver.known_height_m = z;
   }
-  sync::DtdoaOptions general = o;
-  general.general_solver = true;
   std::vector<std::pair<int, sync::DtdoaFrame>> frames;
   std::vector<int> rx_tag;
   frames.reserve(recs.size());
@@ -367,7 +370,7 @@ int main(int argc, char** argv) {
     if (b.fixes == 0 || r.seconds < b.seconds) b = r;
   };
   for (int round = 0; round <= a.rounds; ++round) {
-    const Run f1 = time_pipeline(site, recs, o), g1 = time_pipeline(site, recs, general);
+    const Run f1 = time_pipeline(site, recs, o), g1 = time_pipeline(site, recs, o, true);
     const Run r1 = time_frames(site, frames, a.tags, o), q1 = time_fast(site, frames, a.tags, o, true);
     const Run w1 = time_fast(site, frames, a.tags, o, false);
     const Run t1 = time_tag_records(site, recs, rx_tag, a.tags, o);

@@ -5,6 +5,8 @@
 // time is the reference (v_m = 1, as the thesis assumes in 2.5.2).
 #include "uwb/sync/dtdoa.hpp"
 
+#include "dtdoa_internal.hpp"
+
 #include <algorithm>
 #include <array>
 #include <atomic>
@@ -13,9 +15,11 @@
 #include <limits>
 #include <new>
 #include <stdexcept>
+#include <unordered_map>
 
 #include "uwb/core/check.hpp"
 #include "uwb/core/constants.hpp"
+#include "uwb/core/id_map.hpp"
 #include "uwb/core/ticks.hpp"
 #include "uwb/core/chi_square.hpp"
 #include "uwb/solve/fixed_tdoa.hpp"
@@ -83,6 +87,11 @@ void DtdoaCounters::add(const DtdoaCounters& o) {
   stale += o.stale;
   clock_resets += o.clock_resets;
   rejected_fixes += o.rejected_fixes;
+  rejected_status += o.rejected_status;
+  rejected_residual += o.rejected_residual;
+  rejected_pdop += o.rejected_pdop;
+  rejected_height += o.rejected_height;
+  rejected_speed += o.rejected_speed;
   inconsistent += o.inconsistent;
   cold_starts += o.cold_starts;
   track_gated += o.track_gated;
@@ -153,43 +162,47 @@ DtdoaFrame decode_general(const RxRecord& r, int tx_index) {
 
 DtdoaFrame decode_frame(const RxRecord& r, int tx_index) { return decode_inline(r, tx_index); }
 
-void validate(const DtdoaOptions& o, const Site& site) {
-  const auto fail = [](const std::string& field, const std::string& rule) {
-    throw std::invalid_argument(field + ": " + rule);
-  };
-  if (!o.master.empty() && site.find(o.master) < 0)
-    fail("master", "not an anchor of the site ('" + o.master + "')");
+std::string DtdoaOptions::validate(const Site& site) const {
+  const DtdoaOptions& o = *this;
+  const auto rule = [](const std::string& field, const std::string& r) { return field + ": " + r; };
+  if (!o.master.empty() && site.find(o.master) < 0) return rule("master", "not an anchor of the site ('" + o.master + "')");
   if (o.master.empty()) {
     int masters = 0;
     for (const Anchor& a : site.anchors) masters += a.role && *a.role == "master";
-    if (masters != 1) fail("master", "name it, or give exactly one site anchor role master");
+    if (masters != 1) return rule("master", "name it, or give exactly one site anchor role master");
   }
-  if (!(o.sigma_m > 0 && std::isfinite(o.sigma_m))) fail("sigma_m", "must be > 0");
-  if (o.min_differences < 2) fail("min_differences", "must be >= 2");
-  if (!(o.max_speed_mps > 0)) fail("max_speed_mps", "must be > 0");
-  if (!(o.max_rms_residual > 0)) fail("max_rms_residual", "must be > 0");
-  if (!(o.max_pdop > 0)) fail("max_pdop", "must be > 0");
-  if (!(o.sigma_sync_bias_m >= 0 && std::isfinite(o.sigma_sync_bias_m))) fail("sigma_sync_bias_m", "must be >= 0");
-  if (!(o.sigma_bias_per_m >= 0 && std::isfinite(o.sigma_bias_per_m))) fail("sigma_bias_per_m", "must be >= 0");
-  if (!(o.consistency_alpha >= 0 && o.consistency_alpha < 1)) fail("consistency_alpha", "must be in [0, 1)");
-  if (!(o.min_sync_span_s >= 0)) fail("min_sync_span_s", "must be >= 0");
-  if (!(o.max_z_outside_m > 0)) fail("max_z_outside_m", "must be > 0");
-  if (const std::string e = o.solver.validate(); !e.empty()) fail("solver." + e, "invalid");
+  if (!(o.sigma_m > 0 && std::isfinite(o.sigma_m))) return rule("sigma_m", "must be > 0");
+  if (o.min_differences < 2) return rule("min_differences", "must be >= 2");
+  if (!(o.max_speed_mps > 0)) return rule("max_speed_mps", "must be > 0");
+  if (!(o.max_rms_residual > 0)) return rule("max_rms_residual", "must be > 0");
+  if (!(o.max_pdop > 0)) return rule("max_pdop", "must be > 0");
+  if (!(o.sigma_sync_bias_m >= 0 && std::isfinite(o.sigma_sync_bias_m))) return rule("sigma_sync_bias_m", "must be >= 0");
+  if (!(o.sigma_bias_per_m >= 0 && std::isfinite(o.sigma_bias_per_m))) return rule("sigma_bias_per_m", "must be >= 0");
+  if (!(o.consistency_alpha >= 0 && o.consistency_alpha < 1)) return rule("consistency_alpha", "must be in [0, 1)");
+  if (!(o.min_sync_span_s >= 0)) return rule("min_sync_span_s", "must be >= 0");
+  if (!(o.max_z_outside_m > 0)) return rule("max_z_outside_m", "must be > 0");
+  if (const std::string e = o.solver.validate(); !e.empty()) return "solver." + e;
   if (o.track.enabled) {
-    if (const std::string e = o.track.validate(); !e.empty()) {
-      const std::size_t colon = e.find(": ");
-      fail(std::string("track.").append(e.substr(0, colon)), colon == std::string::npos ? "invalid" : e.substr(colon + 2));
-    }
+    if (const std::string e = o.track.validate(); !e.empty()) return "track." + e;
   }
   for (const ClockTrackerOptions* c : {&o.anchor_sync, &o.tag_sync}) {
-    if (c->bits != 40 && c->bits != 32) fail("sync.bits", "must be 40 or 32");
+    if (c->bits != 40 && c->bits != 32) return rule("sync.bits", "must be 40 or 32");
     if (!(c->window_s >= 0) || !(c->jump_tol_ticks > 0) || !(c->max_gap_s > 0))
-      fail("sync", "window_s >= 0, jump_tol_ticks > 0 and max_gap_s > 0 required");
+      return rule("sync", "window_s >= 0, jump_tol_ticks > 0 and max_gap_s > 0 required");
   }
+  return "";
+}
+
+void validate(const DtdoaOptions& o, const Site& site) {
+  if (const std::string e = o.validate(site); !e.empty()) throw std::invalid_argument(e);
 }
 
 DtdoaAnchorClocks::DtdoaAnchorClocks(std::size_t anchors, const ClockTrackerOptions& opts)
     : clocks_(anchors, ClockTracker(opts)), last_seq_(anchors, -1), memo_(anchors) {}
+
+std::shared_ptr<DtdoaAnchorClocks> make_anchor_clocks(std::size_t anchors, const ClockTrackerOptions& opts) {
+  return std::make_shared<DtdoaAnchorClocks>(anchors, opts);
+}
 
 std::uint64_t DtdoaAnchorClocks::fit(int k, const DtdoaFrame& f) {
   const auto i = static_cast<std::size_t>(k);
@@ -285,6 +298,7 @@ struct DtdoaTag::Impl : detail::DtdoaHead {
   std::ptrdiff_t diff_ref = -1;  // the reference in `arrivals` of the cycle closed last, or -1
   mutable bool diffs_built = true;
   std::uint64_t serial = next_tag_serial.fetch_add(1, std::memory_order_relaxed);
+  bool dense_solver = false;  // the benchmark's side-by-side (DtdoaEngineAccess)
   const Site& site;
   detail::InlineArray<double, kInlineAnchors> tof_master_ticks;  // master-anchor flight, master ticks (2.34)
   struct Arrival {
@@ -462,12 +476,60 @@ struct DtdoaTag::Impl : detail::DtdoaHead {
   /// from the trace of a fix's covariance: the fix's and the max_pdop gate's.
   double pdop_of(double cov_trace) const { return std::sqrt(std::max(0.0, cov_trace)) / o.sigma_m; }
 
-  /// Closes the open cycle into `fix` and `diffs` (the fast path; the record path wraps it).
+  /// A solve's outcome (solve()).
+  struct Solved {
+    Vec3 p_world = Vec3::Zero();
+    Mat3 cov = Mat3::Zero();
+    double cost = 0;
+    int iterations = 0;
+    SolveStatus status = SolveStatus::kInvalidInput;
+    const solve::FixedTdoaLinearization<>* lin = nullptr;  // FixedTdoa's, valid or not; else null
+  };
+
+  /// Closes the open cycle into `fix` and `diffs` (the fast path; the record path wraps it), in
+  /// named steps: the cycle's arrivals, the reference, the differences against it, the solve,
+  /// the gates, and the accepted fix's bookkeeping and tracking.
   DtdoaEvent close(DtdoaFix& fix) {
     if (cycle == kNoCycle) return DtdoaEvent::kNone;
     ++c.cycles;
     diff_ref = -1;  // no differences until the arrivals below are in
     diffs_built = false;
+    double t_fix = 0;
+    const bool timed = gather_arrivals(t_fix);
+    cycle = kNoCycle;
+    if (!timed || arrivals.empty()) return DtdoaEvent::kCycle;
+    const std::size_t ref = choose_reference();
+    TagScratch& sc = scratch();
+    form_differences(ref, sc.obs);
+    if (static_cast<int>(sc.obs.size()) < std::max(o.min_differences, o.solver.dim)) {
+      ++c.too_few;
+      return DtdoaEvent::kCycle;
+    }
+    Graded res = solve_and_grade(arrivals[ref], sc);
+    speed_gate(res, t_fix);
+    if (res.grade == Grade::kRejected) {
+      ++c.rejected_fixes;
+      count_rejection(res.why);
+      return DtdoaEvent::kCycle;
+    }
+    ++c.fixes;
+    fill_fix(res, t_fix, sc.obs.size(), fix);
+    if (res.grade == Grade::kFlagged) {
+      // Flagged: written, but neither the start of the next solve, nor the speed gate's last
+      // fix, nor a measurement of the tracking filter.
+      ++c.inconsistent;
+      fix.status = SolveStatus::kInconsistent;
+      fix.tracked = false;
+      return DtdoaEvent::kFix;
+    }
+    accept(res, t_fix, fix);
+    return DtdoaEvent::kFix;
+  }
+
+  /// Step 1, the cycle's arrivals: every node heard gives a "reduced arrival" with its variance
+  /// (into `arrivals`), and t_fix is the cycle's first frame. False when the cycle cannot be
+  /// put in master time (no origin, or the tag's own clock fit still warming up).
+  bool gather_arrivals(double& t_fix) {
     const auto n = static_cast<std::size_t>(n_anchors);
     const auto& hm = slots(static_cast<std::size_t>(master));
     if (!have(hm[0]) && !have(hm[1])) ++c.no_master;  // counted; an anchor becomes the reference
@@ -478,13 +540,11 @@ struct DtdoaTag::Impl : detail::DtdoaHead {
     } else if (relayed_origin_cycle == cycle) {
       origin = relayed_origin;
     } else {
-      cycle = kNoCycle;
-      return DtdoaEvent::kCycle;  // nothing ties this cycle to master time
+      return false;  // nothing ties this cycle to master time
     }
     if (!tag_clock.ready() || tag_clock.span_s() < o.min_sync_span_s) {
       ++c.no_sync;  // the tag's own clock fit is still warming up
-      cycle = kNoCycle;
-      return DtdoaEvent::kCycle;
+      return false;
     }
     const double inv_v_tag = 1.0 / tag_clock.rate();
     const double rate_factor = tag_clock.rate_factor_per_tick2();
@@ -500,7 +560,7 @@ struct DtdoaTag::Impl : detail::DtdoaHead {
     std::int64_t base = 0;
     bool have_base = false;
     arrivals.clear();
-    double t_fix = 0;
+    t_fix = 0;
     for (std::size_t k = 0; k < n; ++k) {
       const auto& hk = slots(k);
       if (!have(hk[0]) && !have(hk[1])) continue;
@@ -546,9 +606,11 @@ struct DtdoaTag::Impl : detail::DtdoaHead {
       arrivals.push_back({sum * inv_parts, have(hk[0]) ? hk[0].t : hk[1].t, static_cast<float>(var),
                           static_cast<std::int16_t>(k), static_cast<std::int8_t>(parts)});
     }
-    cycle = kNoCycle;
-    if (arrivals.empty()) return DtdoaEvent::kCycle;
-    // The reference: the master when heard, else the anchor heard in both frames first.
+    return true;
+  }
+
+  /// Step 2, the reference: the master when heard, else the anchor heard in both frames first.
+  std::size_t choose_reference() const {
     std::size_t ref = 0;
     for (std::size_t a = 0; a < arrivals.size(); ++a) {
       if (arrivals[a].node == master) {
@@ -557,10 +619,13 @@ struct DtdoaTag::Impl : detail::DtdoaHead {
       }
       if (arrivals[a].parts > arrivals[ref].parts) ref = a;
     }
+    return ref;
+  }
+
+  /// Step 3, the differences of eq. (2.46) against the reference, with each node's sigma, into
+  /// `obs` (differences() builds the caller's view from the same arrivals on demand).
+  void form_differences(std::size_t ref, std::vector<solve::FixedTdoaObs>& obs) {
     const Arrival& r = arrivals[ref];
-    const double sigma_ref = std::sqrt(static_cast<double>(r.var_m2));
-    TagScratch& sc = scratch();
-    std::vector<solve::FixedTdoaObs>& obs = sc.obs;
     obs.clear();
     for (std::size_t a = 0; a < arrivals.size(); ++a) {
       if (a == ref) continue;
@@ -571,64 +636,87 @@ struct DtdoaTag::Impl : detail::DtdoaHead {
       obs.push_back({site.anchors[static_cast<std::size_t>(x.node)].p_world, ddiff, sx});
     }
     diff_ref = static_cast<std::ptrdiff_t>(ref);
-    if (static_cast<int>(obs.size()) < std::max(o.min_differences, o.solver.dim)) {
-      ++c.too_few;
-      return DtdoaEvent::kCycle;
-    }
+  }
+
+  /// A fix's grade by the gates, and for a rejected one the gate that rejected it.
+  enum class Grade : unsigned char { kRejected, kFlagged, kOk };
+  struct Graded : Solved {
+    Grade grade = Grade::kRejected;
+    DtdoaReject why = DtdoaReject::kStatus;
+  };
+
+  /// Step 4, the solve: from the last fix (a Newton step or two, the first one predicted by its
+  /// linear model), and when that fails the gates, again from the closed form (the warm start
+  /// can sit in the wrong basin: a wrong fix taken, the tag moved on); the better graded kept.
+  Graded solve_and_grade(const Arrival& r, TagScratch& sc) {
     const Vec3& p_ref = site.anchors[static_cast<std::size_t>(r.node)].p_world;
-    // The last fix: a Newton step or two, the first one predicted by its linear model.
+    const double sigma_ref = std::sqrt(static_cast<double>(r.var_m2));
     const Vec3* start = have_fix ? &last_p : nullptr;
-    // Grades: 0 rejected (status, residual, PDoP, (3-D) the mirror branch under a flat
-    // array), 1 flagged (the consistency test: the whitened residual chi-square above its
-    // quantile at consistency_alpha, obs.size() - dim degrees of freedom), 2 ok.
-    const std::size_t dof = obs.size() - static_cast<std::size_t>(o.solver.dim);
-    const double gate = sc.gate(o.consistency_alpha, dof);
-    const auto grade = [&](const Solved& x) {
-      const double rms = std::sqrt(x.cost / static_cast<double>(obs.size()));
-      if (x.status != SolveStatus::kOk || rms > o.max_rms_residual) return 0;
-      if (pdop_of(x.cov.trace()) > o.max_pdop) return 0;  // (a kOk covariance is finite)
-      if (o.solver.dim == 3 && (x.p_world.z() < z_min - o.max_z_outside_m || x.p_world.z() > z_max + o.max_z_outside_m))
-        return 0;
-      return x.cost > gate ? 1 : 2;
-    };
-    Solved res = solve(p_ref, sigma_ref, start, sc);
-    int g = grade(res);
-    if (g < 2 && start) {
-      // The warm start can sit in the wrong basin (a wrong fix taken, the tag moved on); the
-      // closed form needs no start.
-      Solved cold = solve(p_ref, sigma_ref, nullptr, sc);
-      if (const int gc = grade(cold); gc > g) {
+    Graded res = grade(solve(p_ref, sigma_ref, start, sc), sc);
+    if (res.grade != Grade::kOk && start) {
+      Graded cold = grade(solve(p_ref, sigma_ref, nullptr, sc), sc);
+      if (cold.grade > res.grade) {
         res = cold;
-        g = gc;
         ++c.cold_starts;
       }
     }
-    const double cov_trace = res.cov.trace();
-    if (g > 0 && have_fix && t_fix > last_t) {
-      // A fix farther from the last than max_speed allows, plus four sigma of the two fixes'
-      // own noise, is rejected; three ok ones in a row mean the track itself was wrong.
-      const double allowed = o.max_speed_mps * (t_fix - last_t) + 4 * std::sqrt(cov_trace + last_cov_trace);
-      if ((res.p_world - last_p).norm() > allowed && (g == 1 || ++speed_rejects < 3)) g = 0;
+    return res;
+  }
+
+  /// Step 5a, the gates of one solve: rejected on the solver's status, the whitened RMS
+  /// residual, the PDoP, (3-D) the height outside the anchors' span (the mirror branch under a
+  /// flat array); flagged by the consistency test (the whitened residual chi-square above its
+  /// quantile at consistency_alpha, obs.size() - dim degrees of freedom); else ok.
+  Graded grade(const Solved& x, TagScratch& sc) const {
+    Graded g;
+    static_cast<Solved&>(g) = x;
+    const std::size_t m = sc.obs.size();
+    const double rms = std::sqrt(x.cost / static_cast<double>(m));
+    if (x.status != SolveStatus::kOk) g.why = DtdoaReject::kStatus;
+    else if (rms > o.max_rms_residual) g.why = DtdoaReject::kResidual;
+    else if (pdop_of(x.cov.trace()) > o.max_pdop) g.why = DtdoaReject::kPdop;  // (a kOk covariance is finite)
+    else if (o.solver.dim == 3 && (x.p_world.z() < z_min - o.max_z_outside_m || x.p_world.z() > z_max + o.max_z_outside_m))
+      g.why = DtdoaReject::kHeight;
+    else
+      g.grade = x.cost > sc.gate(o.consistency_alpha, m - static_cast<std::size_t>(o.solver.dim)) ? Grade::kFlagged : Grade::kOk;
+    return g;
+  }
+
+  /// Step 5b, the speed gate: a fix farther from the last than max_speed allows, plus four
+  /// sigma of the two fixes' own noise, is rejected; three ok ones in a row mean the track
+  /// itself was wrong.
+  void speed_gate(Graded& res, double t_fix) {
+    if (res.grade == Grade::kRejected || !have_fix || !(t_fix > last_t)) return;
+    const double allowed = o.max_speed_mps * (t_fix - last_t) + 4 * std::sqrt(res.cov.trace() + last_cov_trace);
+    if ((res.p_world - last_p).norm() > allowed && (res.grade == Grade::kFlagged || ++speed_rejects < 3)) {
+      res.grade = Grade::kRejected;
+      res.why = DtdoaReject::kSpeed;
     }
-    if (g == 0) {
-      ++c.rejected_fixes;
-      return DtdoaEvent::kCycle;
+  }
+
+  void count_rejection(DtdoaReject why) {
+    switch (why) {
+      case DtdoaReject::kStatus: ++c.rejected_status; break;
+      case DtdoaReject::kResidual: ++c.rejected_residual; break;
+      case DtdoaReject::kPdop: ++c.rejected_pdop; break;
+      case DtdoaReject::kHeight: ++c.rejected_height; break;
+      case DtdoaReject::kSpeed: ++c.rejected_speed; break;
     }
-    ++c.fixes;
+  }
+
+  /// The fix's fields from a graded solve.
+  void fill_fix(const Graded& res, double t_fix, std::size_t n_used, DtdoaFix& fix) const {
     fix.t = t_fix;
     fix.p_world = res.p_world;
     fix.cov = res.cov;
-    fix.n_used = static_cast<int>(obs.size());
+    fix.n_used = static_cast<int>(n_used);
     fix.iterations = res.iterations;
-    fix.pdop = pdop_of(cov_trace);
-    if (g == 1) {
-      // Flagged: written, but neither the start of the next solve, nor the speed gate's last
-      // fix, nor a measurement of the tracking filter.
-      ++c.inconsistent;
-      fix.status = SolveStatus::kInconsistent;
-      fix.tracked = false;
-      return DtdoaEvent::kFix;
-    }
+    fix.pdop = pdop_of(res.cov.trace());
+  }
+
+  /// Step 6, an ok fix: the tag's last fix (start and speed gate of the next cycle, with the
+  /// solve's linear model), and the tracking filter's update.
+  void accept(const Graded& res, double t_fix, DtdoaFix& fix) {
     fix.status = res.status;
     speed_rejects = 0;
     have_fix = true;
@@ -636,12 +724,11 @@ struct DtdoaTag::Impl : detail::DtdoaHead {
     else lin.valid = false;
     last_p = res.p_world;
     last_t = t_fix;
-    last_cov_trace = cov_trace;
+    last_cov_trace = res.cov.trace();
     if (o.track.enabled) {
       if (o.solver.dim == 3) track<3>(track3, fix);
       else track<2>(track2, fix);
     }
-    return DtdoaEvent::kFix;
   }
 
   /// The tracking filter's step for one accepted fix (filter::FixTracker); its counters are
@@ -665,14 +752,6 @@ struct DtdoaTag::Impl : detail::DtdoaHead {
     fix.v_track.head<D>() = e.v;
   }
 
-  struct Solved {
-    Vec3 p_world = Vec3::Zero();
-    Mat3 cov = Mat3::Zero();
-    double cost = 0;
-    int iterations = 0;
-    SolveStatus status = SolveStatus::kInvalidInput;
-    const solve::FixedTdoaLinearization<>* lin = nullptr;  // FixedTdoa's, valid or not; else null
-  };
 
   /// The cycle's differences (sc.obs, against the reference at p_ref) through the shared TDoA
   /// solver: FixedTdoa straight from obs (no TdoaProblem, nothing allocated), or
@@ -695,7 +774,7 @@ struct DtdoaTag::Impl : detail::DtdoaHead {
       out.iterations = sol.iterations;
       out.status = sol.status;
     };
-    if (!o.general_solver && static_cast<int>(obs.size()) <= solve::kFixedTdoaCapacity) {
+    if (!dense_solver && static_cast<int>(obs.size()) <= solve::kFixedTdoaCapacity) {
       // The solver is scratch (loaded and solved within this call): TagScratch.
       if (sc.owner != serial) {
         const SolveStatus st = o.solver.dim == 3 ? sc.fixed3.set_options(o.solver) : sc.fixed2.set_options(o.solver);
@@ -820,65 +899,101 @@ std::size_t TagArena::chunk_bytes() const noexcept {
 
 }  // namespace detail
 
-DtdoaEngine::DtdoaEngine(const Site& site, DtdoaOptions opts)
-    : site_(std::make_shared<const Site>(site)), opts_(std::make_shared<const DtdoaOptions>(std::move(opts))) {
-  validate(*opts_, *site_);
-  for (const Anchor& a : site_->anchors) {  // what anchors hear: not ours
-    if (route_.contains(a.id)) continue;
-    auto& r = *anchor_routes_.emplace_back(std::make_unique<Route>());
-    r.id = a.id;  // n_anchors 0: not a tag
-    route_.emplace(a.id, &r);
+// The engine's state: the tags (in its arena) and the per-record routing by receiver id.
+struct DtdoaEngine::Impl {
+  Impl(const Site& site, DtdoaOptions opts)
+      : site_(std::make_shared<const Site>(site)), opts_(std::make_shared<const DtdoaOptions>(std::move(opts))) {
+    validate(*opts_, *site_);
+    for (const Anchor& a : site_->anchors) {  // what anchors hear: not ours
+      if (route_.contains(a.id)) continue;
+      auto& r = *anchor_routes_.emplace_back(std::make_unique<Route>());
+      r.id = a.id;  // n_anchors 0: not a tag
+      route_.emplace(a.id, &r);
+    }
+    anchor_clocks_ = make_anchor_clocks(site_->anchors.size(), opts_->anchor_sync);
   }
-  anchor_clocks_ = std::make_shared<DtdoaAnchorClocks>(site_->anchors.size(), opts_->anchor_sync);
-}
 
-inline DtdoaEngine::Route& DtdoaEngine::route(const std::string& rx) {
-  Route* const last = last_route_;
-  if (last) {
-    if (last->next && IdEq::same(last->next->id, rx)) return *(last_route_ = last->next);
-    if (IdEq::same(last->id, rx)) return *last;
-  }
-  return route_lookup(rx);
-}
+  std::shared_ptr<const Site> site_;  // shared with every tag
+  std::shared_ptr<const DtdoaOptions> opts_;  // the same
+  detail::TagArena arena_;  // the tags' state (before tags_: destroyed after them)
+  std::map<std::string, DtdoaTag, std::less<>> tags_;  // ordered: flush and per_tag by id
+  std::shared_ptr<DtdoaAnchorClocks> anchor_clocks_;   // shared by every tag
+  bool dense_solver_ = false;  // DtdoaEngineAccess::use_dense_solver
+  // The per-record routing by receiver id: a tag's pipeline, or null for a site anchor (map
+  // nodes do not move). Each entry remembers the receiver whose record followed its own last
+  // time: a stream repeats its order (every tag hears one broadcast after another, or each
+  // tag's records come in a burst), so the next receiver is nearly always the one
+  // remembered, or the same, and a comparison of a few bytes replaces the hash lookup.
+  // A route is a receiver's DtdoaHead: a tag's (the first line of its state) or a site
+  // anchor's (anchor_routes_); DtdoaHead::next is the remembered order.
+  using Route = detail::DtdoaHead;
+  std::unordered_map<std::string, Route*, IdHash, IdEq> route_;
+  std::vector<std::unique_ptr<Route>> anchor_routes_;
+  Route* last_route_ = nullptr;  // the receiver of the last rx record
+  std::string last_tx_;        // the sender of the last record routed ...
+  int last_tx_index_ = -1;     // ... and its site index
 
-DtdoaEngine::Route& DtdoaEngine::route_lookup(const std::string& rx) {
-  auto it = route_.find(rx);  // a receiver out of the remembered order, or a new one
-  if (it == route_.end()) {
-    DtdoaTag& tag = tags_.emplace(rx, DtdoaTag(rx, site_, opts_, anchor_clocks_, arena_)).first->second;
-    it = route_.emplace(rx, tag.impl_.get()).first;
+  /// The remembered order, else the map (route_lookup).
+  Route& route(const std::string& rx) {
+    Route* const last = last_route_;
+    if (last) {
+      if (last->next && IdEq::same(last->next->id, rx)) return *(last_route_ = last->next);
+      if (IdEq::same(last->id, rx)) return *last;
+    }
+    return route_lookup(rx);
   }
-  if (last_route_) last_route_->next = it->second;
-  return *(last_route_ = it->second);
-}
 
-void DtdoaEngine::push(const Record& r, std::vector<Record>& out) {
-  const auto* rx = std::get_if<RxRecord>(&r);
-  if (!rx) return;
-  Route& route = this->route(rx->rx);
-  if (route.n_anchors == 0) return;  // a site anchor's: only what tags hear
-  // Every tag hears the same broadcast, so consecutive records mostly share their sender.
-  if (!IdEq::same(rx->tx, last_tx_)) {
-    last_tx_ = rx->tx;
-    last_tx_index_ = site_->find(rx->tx);
+  Route& route_lookup(const std::string& rx) {
+    auto it = route_.find(rx);  // a receiver out of the remembered order, or a new one
+    if (it == route_.end()) {
+      DtdoaTag& tag = tags_.emplace(rx, DtdoaTag(rx, site_, opts_, anchor_clocks_, arena_)).first->second;
+      tag.impl_->dense_solver = dense_solver_;
+      it = route_.emplace(rx, tag.impl_.get()).first;
+    }
+    if (last_route_) last_route_->next = it->second;
+    return *(last_route_ = it->second);
   }
-  DtdoaTag::Impl& tag = static_cast<DtdoaTag::Impl&>(route);
-  tag.push(*rx, last_tx_index_, out);
-}
+
+  void push(const Record& r, std::vector<Record>& out) {
+    const auto* rx = std::get_if<RxRecord>(&r);
+    if (!rx) return;
+    Route& route = this->route(rx->rx);
+    if (route.n_anchors == 0) return;  // a site anchor's: only what tags hear
+    // Every tag hears the same broadcast, so consecutive records mostly share their sender.
+    if (!IdEq::same(rx->tx, last_tx_)) {
+      last_tx_ = rx->tx;
+      last_tx_index_ = site_->find(rx->tx);
+    }
+    DtdoaTag::Impl& tag = static_cast<DtdoaTag::Impl&>(route);
+    tag.push(*rx, last_tx_index_, out);
+  }
+};
+
+DtdoaEngine::DtdoaEngine(const Site& site, DtdoaOptions opts) : impl_(std::make_unique<Impl>(site, std::move(opts))) {}
+DtdoaEngine::~DtdoaEngine() = default;
+DtdoaEngine::DtdoaEngine(DtdoaEngine&&) noexcept = default;
+DtdoaEngine& DtdoaEngine::operator=(DtdoaEngine&&) noexcept = default;
+
+void DtdoaEngine::push(const Record& r, std::vector<Record>& out) { impl_->push(r, out); }
 
 void DtdoaEngine::flush(std::vector<Record>& out) {
-  for (auto& [id, tag] : tags_) tag.flush(out);
+  for (auto& [id, tag] : impl_->tags_) tag.flush(out);
 }
+
+std::size_t DtdoaEngine::tag_count() const noexcept { return impl_->tags_.size(); }
 
 DtdoaCounters DtdoaEngine::totals() const {
   DtdoaCounters t;
-  for (const auto& [id, tag] : tags_) t.add(tag.counters());
+  for (const auto& [id, tag] : impl_->tags_) t.add(tag.counters());
   return t;
 }
 
 std::map<std::string, DtdoaCounters> DtdoaEngine::per_tag() const {
   std::map<std::string, DtdoaCounters> m;
-  for (const auto& [id, tag] : tags_) m[id] = tag.counters();
+  for (const auto& [id, tag] : impl_->tags_) m[id] = tag.counters();
   return m;
 }
+
+void detail::DtdoaEngineAccess::use_dense_solver(DtdoaEngine& engine) { engine.impl_->dense_solver_ = true; }
 
 }  // namespace uwb::sync

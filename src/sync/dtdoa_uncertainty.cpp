@@ -94,7 +94,7 @@ double sigma_lambda2_248_m2(const ThesisUncertaintyParams& p, double g_s, double
 
 }  // namespace thesis
 
-const char* DtdoaEstimatorSpec::validate() const noexcept {
+std::string DtdoaEstimatorSpec::validate() const {
   if (!(slot_s > 0)) return "slot_s: must be > 0";
   if (!(pair_gap_s > 0) || !(pair_gap_s < slot_s)) return "pair_gap_s: must be in (0, slot_s)";
   if (!(cycle_s >= 2 * slot_s)) return "cycle_s: must be >= 2 slot_s (master + one anchor)";
@@ -152,7 +152,7 @@ int window_pairs(const DtdoaEstimatorSpec& s, double window_s) {
 }
 
 double dtdoa_difference_variance_m2(const DtdoaEstimatorSpec& s, int k) {
-  UWB_CHECK(*s.validate() == '\0', s.validate());
+  UWB_CHECK(s.validate().empty(), s.validate().c_str());
   UWB_CHECK(k >= 1, "slot k must be >= 1");
   const auto wa = window(s, s.anchor_window_s);
   const auto wt = window(s, s.tag_window_s);
@@ -193,7 +193,7 @@ double dtdoa_difference_variance_m2(const DtdoaEstimatorSpec& s, int k) {
 }
 
 double dtdoa_difference_crlb_m2(const DtdoaEstimatorSpec& s, int k) {
-  UWB_CHECK(*s.validate() == '\0', s.validate());
+  UWB_CHECK(s.validate().empty(), s.validate().c_str());
   UWB_CHECK(k >= 1, "slot k must be >= 1");
   const double sm = s.sigma_master_s, sa = s.sigma_anchor_s, st = s.sigma_tag_s;
   if (sm == 0 && sa == 0 && st == 0) return 0;

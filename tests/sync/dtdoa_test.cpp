@@ -5,6 +5,8 @@
 // and RMSE <= 1.5 x the clean run.
 #include "uwb/sync/dtdoa.hpp"
 
+#include "../../src/sync/dtdoa_internal.hpp"  // detail::TagArena
+
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -30,10 +30,8 @@
 #include <span>
 #include <string>
 #include <string_view>
-#include <unordered_map>
 #include <vector>
 
-#include "uwb/core/id_map.hpp"
 #include "uwb/core/records.hpp"
 #include "uwb/core/status.hpp"
 #include "uwb/filter/fix_tracker.hpp"
@@ -121,9 +119,13 @@ struct DtdoaOptions {
   double max_z_outside_m = 2.5;
   DtdoaTracking track;                ///< the optional constant-velocity tracking filter
   bool emit_tdoa = true;              ///< also write the `tdoa` records
-  bool general_solver = false;        ///< use solve_tdoa_general, not the fixed-size path
-                                      ///< (for the benchmark's side-by-side)
+
+  /// Empty when valid for `site`, otherwise "field: rule" (the master must exist in the site).
+  std::string validate(const Site& site) const;
 };
+
+/// The gate that rejected a fix (DtdoaOptions' gates; counted in DtdoaCounters::rejected_*).
+enum class DtdoaReject : unsigned char { kStatus, kResidual, kPdop, kHeight, kSpeed };
 
 struct DtdoaCounters {
   std::uint64_t frames = 0;           ///< rx records taken
@@ -139,6 +141,12 @@ struct DtdoaCounters {
   std::uint64_t stale = 0;            ///< frames of a cycle already closed
   std::uint64_t clock_resets = 0;     ///< clock trackers restarted (jump, reboot, long gap)
   std::uint64_t rejected_fixes = 0;   ///< solver status not ok, residual, height or speed gate
+  /// rejected_fixes by the gate that rejected them (DtdoaReject; they sum to rejected_fixes):
+  std::uint64_t rejected_status = 0;    ///< the solver's status not kOk
+  std::uint64_t rejected_residual = 0;  ///< whitened RMS residual above max_rms_residual
+  std::uint64_t rejected_pdop = 0;      ///< PDoP above max_pdop
+  std::uint64_t rejected_height = 0;    ///< (3-D) beyond max_z_outside_m of the anchors' heights
+  std::uint64_t rejected_speed = 0;     ///< farther from the last fix than max_speed_mps allows
   std::uint64_t inconsistent = 0;     ///< fixes written with status kInconsistent (of `fixes`)
   std::uint64_t cold_starts = 0;      ///< fixes recovered by a closed-form start after the
                                       ///< warm-started solve failed the gates
@@ -198,81 +206,17 @@ enum class DtdoaEvent : unsigned char { kNone, kCycle, kFix };
 /// The anchor-master clock fits (eqs. (2.35)-(2.38)) from the stamps the anchors relay: one
 /// ClockTracker per site anchor. Every tag of a site hears the same relays, so the tags of one
 /// DtdoaEngine share one of these and each relay is fitted once, not once per tag; a tag on its
-/// own (its firmware) keeps its own.
-class DtdoaAnchorClocks {
- public:
-  DtdoaAnchorClocks(std::size_t anchors, const ClockTrackerOptions& opts);
-  /// Fits the relayed pairs of frame f from anchor k (a relay already fitted is skipped);
-  /// returns the clock resets (jumps, gaps) it caused.
-  std::uint64_t feed(int k, const DtdoaFrame& f) {
-    // Inline: the tags of an engine all hear each relay, and all but the first skip it here.
-    if (!f.relay || f.m_seq == last_seq_[static_cast<std::size_t>(k)]) return 0;
-    return fit(k, f);
-  }
-  const ClockTracker& operator[](std::size_t k) const { return clocks_[k]; }
-  std::size_t size() const noexcept { return clocks_.size(); }
-  /// clocks_[k].prediction_factor(tx_ticks), kept for the last TX stamp asked until the next
-  /// relay changes the fit: every tag of an engine hears the same frame, so one computes it.
-  double prediction_factor(std::size_t k, std::int64_t tx_ticks) {
-    Memo& m = memo_[k];
-    if (m.tx != tx_ticks) {
-      m.tx = tx_ticks;
-      m.factor = clocks_[k].prediction_factor(tx_ticks);
-    }
-    return m.factor;
-  }
+/// own (its firmware) keeps its own. Opaque: made by make_anchor_clocks and handed to the tags
+/// that share it.
+class DtdoaAnchorClocks;
 
- private:
-  std::uint64_t fit(int k, const DtdoaFrame& f);  // a relay not fitted yet
-  std::vector<ClockTracker> clocks_;
-  std::vector<std::int64_t> last_seq_;
-  struct Memo {
-    std::int64_t tx = -1;  // -1: none (a fit changed since)
-    double factor = 0;
-  };
-  std::vector<Memo> memo_;
-};
+/// Clock fits for `anchors` site anchors, to share between the tags of one site and options
+/// (the DtdoaTag constructors' `anchor_clocks`).
+std::shared_ptr<DtdoaAnchorClocks> make_anchor_clocks(std::size_t anchors, const ClockTrackerOptions& opts);
 
 namespace detail {
-/// What every record a receiver hears reads and writes, in one cache line: first in a tag's
-/// state (DtdoaTag::Impl derives from it), and all of a site anchor's route in a DtdoaEngine.
-/// A server's tags are many and each record of a broadcast goes to another one, so the
-/// engine's routing and a frame's bookkeeping touch this line and the frame's own slot only.
-struct alignas(64) DtdoaHead {
-  std::string id;                 ///< the receiver
-  DtdoaHead* next = nullptr;      ///< (DtdoaEngine) whose record followed this one's last time
-  std::int64_t cycle = -1;        ///< the open cycle (-1: none)
-  std::uint64_t frames = 0;       ///< DtdoaCounters::frames
-  std::uint32_t opened = 1;       ///< cycles opened, from 1 (a frame slot of an older one is stale)
-  std::int16_t n_anchors = 0;     ///< the site's anchors; 0: a site anchor's route
-  std::int16_t master = -1;       ///< the master's site index
-};
-static_assert(sizeof(DtdoaHead) == 64, "DtdoaHead: one cache line");
-
-/// Storage for a DtdoaEngine's tags: each tag's state is taken from chunks in the order the
-/// tags are created, a whole number of cache lines apart, and freed with the engine. A stream
-/// visits the tags in the order it created them (every tag hears one broadcast after another),
-/// so what a record touches advances by one fixed stride, which the hardware prefetchers
-/// follow; the heap would put other blocks (map and hash nodes) between tags, at strides that
-/// vary. Chunks double from 64 kB to 16 MB (at 10,000 tags, 16 MB chunks ran the batched records
-/// 6 % faster than 2 MB ones).
-class TagArena {
- public:
-  /// `bytes` rounded up to 64, at an address aligned to 64.
-  void* take(std::size_t bytes);
-  std::size_t chunk_bytes() const noexcept;  ///< held in chunks, taken or not
-
- private:
-  struct Free {
-    void operator()(std::byte* p) const noexcept;
-  };
-  struct Chunk {
-    std::unique_ptr<std::byte, Free> data;
-    std::size_t size = 0;
-  };
-  std::vector<Chunk> chunks_;
-  std::size_t used_ = 0;  // bytes taken of the last chunk
-};
+class TagArena;            // a DtdoaEngine's storage for its tags' state (src/sync/dtdoa_internal.hpp)
+struct DtdoaEngineAccess;  // the benchmark's access to an engine (the same header)
 }  // namespace detail
 
 /// The pipeline of one tag. Feed it the rx records it received (r.rx == its id), in time order.
@@ -330,37 +274,24 @@ class DtdoaTag {
 class DtdoaEngine {
  public:
   DtdoaEngine(const Site& site, DtdoaOptions opts);
+  ~DtdoaEngine();
+  DtdoaEngine(DtdoaEngine&&) noexcept;
+  DtdoaEngine& operator=(DtdoaEngine&&) noexcept;
   void push(const Record& r, std::vector<Record>& out);
   void flush(std::vector<Record>& out);
   DtdoaCounters totals() const;
-  std::size_t tag_count() const noexcept { return tags_.size(); }
+  std::size_t tag_count() const noexcept;
   /// Per-tag counters, by tag id.
   std::map<std::string, DtdoaCounters> per_tag() const;
 
  private:
-  std::shared_ptr<const Site> site_;  // shared with every tag
-  std::shared_ptr<const DtdoaOptions> opts_;  // the same
-  detail::TagArena arena_;  // the tags' state (before tags_: destroyed after them)
-  std::map<std::string, DtdoaTag, std::less<>> tags_;  // ordered: flush and per_tag by id
-  std::shared_ptr<DtdoaAnchorClocks> anchor_clocks_;   // shared by every tag
-  // The per-record routing by receiver id: a tag's pipeline, or null for a site anchor (map
-  // nodes do not move). Each entry remembers the receiver whose record followed its own last
-  // time: a stream repeats its order (every tag hears one broadcast after another, or each
-  // tag's records come in a burst), so the next receiver is nearly always the one
-  // remembered, or the same, and a comparison of a few bytes replaces the hash lookup.
-  // A route is a receiver's DtdoaHead: a tag's (the first line of its state) or a site
-  // anchor's (anchor_routes_); DtdoaHead::next is the remembered order.
-  using Route = detail::DtdoaHead;
-  std::unordered_map<std::string, Route*, IdHash, IdEq> route_;
-  std::vector<std::unique_ptr<Route>> anchor_routes_;
-  Route* last_route_ = nullptr;  // the receiver of the last rx record
-  Route& route(const std::string& rx);         // the remembered order, else ...
-  Route& route_lookup(const std::string& rx);  // ... the map (adding a new tag)
-  std::string last_tx_;        // the sender of the last record routed ...
-  int last_tx_index_ = -1;     // ... and its site index
+  friend struct detail::DtdoaEngineAccess;
+  struct Impl;  // the tags, their arena and the routing by receiver id (dtdoa.cpp)
+  std::unique_ptr<Impl> impl_;
 };
 
-/// Throws std::invalid_argument naming the field; also checks the master exists in `site`.
+/// Throws std::invalid_argument with opts.validate(site) when that is not empty (what the
+/// DtdoaTag and DtdoaEngine constructors do).
 void validate(const DtdoaOptions& opts, const Site& site);
 
 }  // namespace uwb::sync

@@ -22,6 +22,8 @@
 /// error of ~1e-5 on a variance). Pure math: no I/O.
 #pragma once
 
+#include <string>
+
 namespace uwb::sync {
 
 /// Inputs of the thesis's model, in seconds and normalised rates (2.31)-(2.33).
@@ -112,7 +114,7 @@ struct DtdoaEstimatorSpec {
   double sigma_anchor_s = 0.45e-9;
   double sigma_tag_s = 0.45e-9;
   /// Empty when valid, otherwise "field: rule".
-  [[nodiscard]] const char* validate() const noexcept;
+  std::string validate() const;
 };
 
 /// Number of pairs ClockTracker keeps for a window of `window_s` when pairs arrive at the
