@@ -505,16 +505,17 @@ struct DtdoaTag::Impl : detail::DtdoaHead {
       ++c.too_few;
       return DtdoaEvent::kCycle;
     }
-    Graded res = solve_and_grade(arrivals[ref], sc);
-    speed_gate(res, t_fix);
-    if (res.grade == Grade::kRejected) {
+    Solved res;
+    Verdict v = solve_and_grade(arrivals[ref], sc, res);
+    speed_gate(res, v, t_fix);
+    if (v.grade == Grade::kRejected) {
       ++c.rejected_fixes;
-      count_rejection(res.why);
+      count_rejection(v.why);
       return DtdoaEvent::kCycle;
     }
     ++c.fixes;
     fill_fix(res, t_fix, sc.obs.size(), fix);
-    if (res.grade == Grade::kFlagged) {
+    if (v.grade == Grade::kFlagged) {
       // Flagged: written, but neither the start of the next solve, nor the speed gate's last
       // fix, nor a measurement of the tracking filter.
       ++c.inconsistent;
@@ -640,36 +641,38 @@ struct DtdoaTag::Impl : detail::DtdoaHead {
 
   /// A fix's grade by the gates, and for a rejected one the gate that rejected it.
   enum class Grade : unsigned char { kRejected, kFlagged, kOk };
-  struct Graded : Solved {
+  struct Verdict {
     Grade grade = Grade::kRejected;
     DtdoaReject why = DtdoaReject::kStatus;
   };
 
   /// Step 4, the solve: from the last fix (a Newton step or two, the first one predicted by its
   /// linear model), and when that fails the gates, again from the closed form (the warm start
-  /// can sit in the wrong basin: a wrong fix taken, the tag moved on); the better graded kept.
-  Graded solve_and_grade(const Arrival& r, TagScratch& sc) {
+  /// can sit in the wrong basin: a wrong fix taken, the tag moved on); the better graded is
+  /// kept in `res`.
+  Verdict solve_and_grade(const Arrival& r, TagScratch& sc, Solved& res) {
     const Vec3& p_ref = site.anchors[static_cast<std::size_t>(r.node)].p_world;
     const double sigma_ref = std::sqrt(static_cast<double>(r.var_m2));
     const Vec3* start = have_fix ? &last_p : nullptr;
-    Graded res = grade(solve(p_ref, sigma_ref, start, sc), sc);
-    if (res.grade != Grade::kOk && start) {
-      Graded cold = grade(solve(p_ref, sigma_ref, nullptr, sc), sc);
-      if (cold.grade > res.grade) {
+    res = solve(p_ref, sigma_ref, start, sc);
+    Verdict v = grade(res, sc);
+    if (v.grade != Grade::kOk && start) {
+      Solved cold = solve(p_ref, sigma_ref, nullptr, sc);
+      if (const Verdict vc = grade(cold, sc); vc.grade > v.grade) {
         res = cold;
+        v = vc;
         ++c.cold_starts;
       }
     }
-    return res;
+    return v;
   }
 
   /// Step 5a, the gates of one solve: rejected on the solver's status, the whitened RMS
   /// residual, the PDoP, (3-D) the height outside the anchors' span (the mirror branch under a
   /// flat array); flagged by the consistency test (the whitened residual chi-square above its
   /// quantile at consistency_alpha, obs.size() - dim degrees of freedom); else ok.
-  Graded grade(const Solved& x, TagScratch& sc) const {
-    Graded g;
-    static_cast<Solved&>(g) = x;
+  Verdict grade(const Solved& x, TagScratch& sc) const {
+    Verdict g;
     const std::size_t m = sc.obs.size();
     const double rms = std::sqrt(x.cost / static_cast<double>(m));
     if (x.status != SolveStatus::kOk) g.why = DtdoaReject::kStatus;
@@ -685,12 +688,12 @@ struct DtdoaTag::Impl : detail::DtdoaHead {
   /// Step 5b, the speed gate: a fix farther from the last than max_speed allows, plus four
   /// sigma of the two fixes' own noise, is rejected; three ok ones in a row mean the track
   /// itself was wrong.
-  void speed_gate(Graded& res, double t_fix) {
-    if (res.grade == Grade::kRejected || !have_fix || !(t_fix > last_t)) return;
+  void speed_gate(const Solved& res, Verdict& v, double t_fix) {
+    if (v.grade == Grade::kRejected || !have_fix || !(t_fix > last_t)) return;
     const double allowed = o.max_speed_mps * (t_fix - last_t) + 4 * std::sqrt(res.cov.trace() + last_cov_trace);
-    if ((res.p_world - last_p).norm() > allowed && (res.grade == Grade::kFlagged || ++speed_rejects < 3)) {
-      res.grade = Grade::kRejected;
-      res.why = DtdoaReject::kSpeed;
+    if ((res.p_world - last_p).norm() > allowed && (v.grade == Grade::kFlagged || ++speed_rejects < 3)) {
+      v.grade = Grade::kRejected;
+      v.why = DtdoaReject::kSpeed;
     }
   }
 
@@ -705,7 +708,7 @@ struct DtdoaTag::Impl : detail::DtdoaHead {
   }
 
   /// The fix's fields from a graded solve.
-  void fill_fix(const Graded& res, double t_fix, std::size_t n_used, DtdoaFix& fix) const {
+  void fill_fix(const Solved& res, double t_fix, std::size_t n_used, DtdoaFix& fix) const {
     fix.t = t_fix;
     fix.p_world = res.p_world;
     fix.cov = res.cov;
@@ -716,7 +719,7 @@ struct DtdoaTag::Impl : detail::DtdoaHead {
 
   /// Step 6, an ok fix: the tag's last fix (start and speed gate of the next cycle, with the
   /// solve's linear model), and the tracking filter's update.
-  void accept(const Graded& res, double t_fix, DtdoaFix& fix) {
+  void accept(const Solved& res, double t_fix, DtdoaFix& fix) {
     fix.status = res.status;
     speed_rejects = 0;
     have_fix = true;
