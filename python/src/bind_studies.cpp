@@ -1,13 +1,18 @@
-// Study tables that live in the library today: Table 3.5's two Monte-Carlo simulations
-// (swarm/table35.hpp) and the closed leader-follower loop of thesis 3.1 (sim/follow_loop.hpp).
-// Each returns its per-trial / per-step arrays; the summaries are the library's.
+// Study tables: Table 3.5's two Monte-Carlo simulations (swarm/table35.hpp), the closed
+// leader-follower loop of thesis 3.1 (sim/follow_loop.hpp), WAY's Table 2.2
+// (sim/way_montecarlo.hpp), the channel-capacity study (sim/scalability.hpp) and the DTDoA
+// uncertainty and Delta studies (sim/dtdoa_study.hpp). Each returns arrays or a table of
+// columns; the numbers are the library's, as `uwbkit study` prints them.
 #include <optional>
 #include <string>
 
 #include "common.hpp"
 #include "docstrings.hpp"
 #include "uwb/io/scenario.hpp"
+#include "uwb/sim/dtdoa_study.hpp"
 #include "uwb/sim/follow_loop.hpp"
+#include "uwb/sim/scalability.hpp"
+#include "uwb/sim/way_montecarlo.hpp"
 #include "uwb/swarm/table35.hpp"
 
 namespace uwbpy {
@@ -129,6 +134,145 @@ py::dict follow_loop(const std::string& scenario_path, std::optional<std::uint64
   return d;
 }
 
+
+// A table of rows as a dict of columns: column(name, fn) gathers fn(row) over the rows.
+template <class Row>
+struct Columns {
+  const std::vector<Row>& rows;
+  py::dict out;
+  template <class F>
+  void f64(const char* name, F fn) {
+    auto a = new_f64({static_cast<py::ssize_t>(rows.size())});
+    for (std::size_t i = 0; i < rows.size(); ++i) a.mutable_at(static_cast<py::ssize_t>(i)) = fn(rows[i]);
+    out[name] = a;
+  }
+  template <class F>
+  void i64(const char* name, F fn) {
+    py::array_t<std::int64_t> a(static_cast<py::ssize_t>(rows.size()));
+    for (std::size_t i = 0; i < rows.size(); ++i)
+      a.mutable_at(static_cast<py::ssize_t>(i)) = static_cast<std::int64_t>(fn(rows[i]));
+    out[name] = a;
+  }
+  template <class F>
+  void str(const char* name, F fn) {
+    py::list a;
+    for (const Row& r : rows) a.append(py::str(std::string(fn(r))));
+    out[name] = a;
+  }
+};
+
+py::dict way_table22(std::uint64_t seed, std::int64_t trials, std::optional<std::vector<double>> sigma_rho_m) {
+  uwb::relative::WayMonteCarloOptions o;
+  if (sigma_rho_m) o.sigma_rho_m = *sigma_rho_m;
+  if (const std::string e = o.validate(); !e.empty()) throw py::value_error(e);
+  if (trials < 0) throw py::value_error("trials: must be >= 0");
+  std::vector<uwb::relative::WayTableRow> rows;
+  {
+    py::gil_scoped_release release;
+    rows = uwb::sim::way_table22(o, seed, trials);
+  }
+  Columns<uwb::relative::WayTableRow> c{rows, {}};
+  c.f64("sigma_rho_m", [](const auto& r) { return r.sigma_rho_m; });
+  c.i64("trials", [](const auto& r) { return r.trials; });
+  c.i64("usable", [](const auto& r) { return r.usable; });
+  c.i64("wrong_flip", [](const auto& r) { return r.wrong_flip; });
+  c.i64("degenerate", [](const auto& r) { return r.degenerate; });
+  c.i64("no_turn", [](const auto& r) { return r.no_turn; });
+  const auto n = static_cast<py::ssize_t>(rows.size());
+  constexpr auto k = static_cast<py::ssize_t>(uwb::relative::kWayTableStatic);
+  auto mu = new_f64({n, k, 2}), sd = new_f64({n, k, 2}), frame = new_f64({n, k});
+  for (py::ssize_t i = 0; i < n; ++i)
+    for (py::ssize_t j = 0; j < k; ++j) {
+      const auto& r = rows[static_cast<std::size_t>(i)];
+      for (int a = 0; a < 2; ++a) {
+        mu.mutable_at(i, j, a) = r.mu_m[static_cast<std::size_t>(j)](a);
+        sd.mutable_at(i, j, a) = r.sd_m[static_cast<std::size_t>(j)](a);
+      }
+      frame.mutable_at(i, j) = r.frame_rms_m[static_cast<std::size_t>(j)];
+    }
+  c.out["mu_m"] = mu;
+  c.out["sd_m"] = sd;
+  c.out["frame_rms_m"] = frame;
+  return c.out;
+}
+
+py::dict scalability(std::uint64_t seed, int max_sim_tags, double max_tags, double blink_rate_hz) {
+  uwb::sim::ScalabilityOptions o;
+  o.seed = seed;
+  o.max_sim_tags = max_sim_tags;
+  o.max_tags = max_tags;
+  o.blink_rate_hz = blink_rate_hz;
+  uwb::sim::validate(o);  // std::invalid_argument naming the field -> ValueError
+  uwb::sim::ScalabilityTable t;
+  {
+    py::gil_scoped_release release;
+    t = uwb::sim::scalability_study(o);
+  }
+  Columns<uwb::sim::ScalabilityRow> c{t.rows, {}};
+  c.f64("n_tags", [](const auto& r) { return r.n_tags; });
+  c.str("scheme", [](const auto& r) { return uwb::sim::to_string(r.scheme); });
+  c.i64("simulated", [](const auto& r) { return r.simulated ? 1 : 0; });
+  c.f64("rate_hz", [](const auto& r) { return r.rate_hz; });
+  c.f64("min_tag_rate_hz", [](const auto& r) { return r.min_tag_rate_hz; });
+  c.f64("occupancy", [](const auto& r) { return r.occupancy; });
+  c.f64("analytic_rate_hz", [](const auto& r) { return r.analytic_rate_hz; });
+  c.f64("analytic_occupancy", [](const auto& r) { return r.analytic_occupancy; });
+  c.i64("frames", [](const auto& r) { return r.frames; });
+  c.i64("collisions", [](const auto& r) { return r.collisions; });
+  return c.out;
+}
+
+uwb::sim::DtdoaStudyOptions dtdoa_study_options(std::uint64_t seed, int cycles, double tolerance) {
+  uwb::sim::DtdoaStudyOptions o;
+  o.seed = seed;
+  o.cycles = cycles;
+  o.tolerance = tolerance;
+  uwb::sim::validate(o);
+  return o;
+}
+
+py::dict dtdoa_uncertainty(const std::string& scenario_path, std::uint64_t seed, int cycles, double tolerance) {
+  const uwb::sim::Scenario lab = uwb::io::read_scenario(scenario_path);
+  const uwb::sim::DtdoaStudyOptions o = dtdoa_study_options(seed, cycles, tolerance);
+  uwb::sim::DtdoaUncertaintyTable t;
+  {
+    py::gil_scoped_release release;
+    t = uwb::sim::dtdoa_uncertainty_study(lab, o);
+  }
+  Columns<uwb::sim::DtdoaUncertaintyRow> c{t.rows, {}};
+  c.str("anchor", [](const auto& r) { return r.anchor; });
+  c.f64("sim_clean_sd_m", [](const auto& r) { return r.sim_clean_sd_m; });
+  c.f64("propagation_sd_m", [](const auto& r) { return r.propagation_sd_m; });
+  c.f64("deviation", [](const auto& r) { return r.deviation; });
+  c.f64("thesis_247_sd_m", [](const auto& r) { return r.thesis_247_sd_m; });
+  c.f64("sim_hanyang_sd_m", [](const auto& r) { return r.sim_hanyang_sd_m; });
+  c.f64("hanyang_bias_m", [](const auto& r) { return r.hanyang_bias_m; });
+  c.f64("crlb_m2", [](const auto& r) { return r.crlb_m2; });
+  c.i64("n_clean", [](const auto& r) { return r.n_clean; });
+  c.out["pass"] = t.pass;
+  return c.out;
+}
+
+py::dict dtdoa_delta(const std::string& scenario_path, std::uint64_t seed, int cycles) {
+  const uwb::sim::Scenario lab = uwb::io::read_scenario(scenario_path);
+  const uwb::sim::DtdoaStudyOptions o = dtdoa_study_options(seed, cycles, 0.25);
+  std::vector<uwb::sim::DtdoaDeltaRow> rows;
+  {
+    py::gil_scoped_release release;
+    rows = uwb::sim::dtdoa_delta_study(lab, o);
+  }
+  Columns<uwb::sim::DtdoaDeltaRow> c{rows, {}};
+  c.str("case", [](const auto& r) { return r.case_name; });
+  c.f64("slot_s", [](const auto& r) { return r.slot_s; });
+  c.f64("skew_walk_ppm", [](const auto& r) { return r.skew_walk_ppm; });
+  c.i64("fixes", [](const auto& r) { return r.fixes; });
+  c.f64("sd_x_m", [](const auto& r) { return r.sd_x_m; });
+  c.f64("sd_y_m", [](const auto& r) { return r.sd_y_m; });
+  c.f64("p50_m", [](const auto& r) { return r.p50_m; });
+  c.f64("p99_m", [](const auto& r) { return r.p99_m; });
+  return c.out;
+}
+
 }  // namespace
 
 void bind_studies(py::module_& m) {
@@ -137,6 +281,14 @@ void bind_studies(py::module_& m) {
   m.def("table35_ranging", &ranging_trials, doc("table35_ranging"), py::arg("mu_rho_m") = 0.0, py::arg("sigma_rho_m") = 0.1,
         py::arg("seed") = 1, py::arg("trials") = 100, py::arg("epochs") = 60);
   m.def("follow_loop", &follow_loop, doc("follow_loop"), py::arg("scenario"), py::arg("seed") = py::none(), py::arg("t_from") = 0.0);
+  m.def("way_table22", &way_table22, doc("way_table22"), py::arg("seed") = 1, py::arg("trials") = 1000,
+        py::arg("sigma_rho_m") = py::none());
+  m.def("scalability_study", &scalability, doc("scalability_study"), py::arg("seed") = 1,
+        py::arg("max_sim_tags") = 10000, py::arg("max_tags") = 1e6, py::arg("blink_rate_hz") = 10.0);
+  m.def("dtdoa_uncertainty_study", &dtdoa_uncertainty, doc("dtdoa_uncertainty_study"), py::arg("scenario"),
+        py::arg("seed") = 1, py::arg("cycles") = 5000, py::arg("tolerance") = 0.25);
+  m.def("dtdoa_delta_study", &dtdoa_delta, doc("dtdoa_delta_study"), py::arg("scenario"), py::arg("seed") = 1,
+        py::arg("cycles") = 5000);
 }
 
 }  // namespace uwbpy

@@ -81,6 +81,39 @@ def test_table35_tables():
         uwbkit.table35_infra_error(sigma_eta_m=-1.0, trials=1)
 
 
+def test_way_table22():
+    t = uwbkit.way_table22(seed=5, trials=40, sigma_rho_m=[0.0, 0.2])
+    assert list(t["sigma_rho_m"]) == [0.0, 0.2] and list(t["trials"]) == [40, 40]
+    assert t["mu_m"].shape == (2, 4, 2) and t["sd_m"].shape == (2, 4, 2)
+    # Noise-free ranges map exactly; noise widens the errors; a seed repeats.
+    assert np.abs(t["sd_m"][0]).max() < 1e-6 and t["sd_m"][1].min() > 0.01
+    again = uwbkit.way_table22(seed=5, trials=40, sigma_rho_m=[0.0, 0.2])
+    np.testing.assert_array_equal(again["sd_m"], t["sd_m"])
+    with pytest.raises(ValueError, match="trials"):
+        uwbkit.way_table22(trials=-1)
+
+
+def test_scalability_study():
+    t = uwbkit.scalability_study(seed=1, max_sim_tags=3, max_tags=100)
+    schemes = set(t["scheme"])
+    assert schemes == {"dtdoa", "utdoa", "twr"}
+    sim = t["simulated"] == 1
+    assert sim.any() and np.isfinite(t["rate_hz"][sim]).all() and np.isnan(t["rate_hz"][~sim]).all()
+    # DTDoA's rate does not depend on the number of tags (tags only listen).
+    d = np.array([s == "dtdoa" for s in t["scheme"]])
+    assert np.ptp(t["analytic_rate_hz"][d]) == 0
+
+
+def test_dtdoa_studies(scenario):
+    u = uwbkit.dtdoa_uncertainty_study(scenario("lab-2.5.yaml"), seed=11, cycles=200)
+    assert len(u["anchor"]) == u["propagation_sd_m"].shape[0] > 0
+    assert (u["sim_clean_sd_m"] > 0).all() and isinstance(u["pass"], bool)
+    d = uwbkit.dtdoa_delta_study(scenario("lab-2.5.yaml"), seed=3, cycles=50)
+    assert len(d["case"]) == 6 and (d["fixes"] > 0).all()
+    with pytest.raises(ValueError, match="cycles"):
+        uwbkit.dtdoa_delta_study(scenario("lab-2.5.yaml"), cycles=0)
+
+
 def test_follow_loop(scenario, tmp_path):
     # The leader-follower scenario, cut to 10 s.
     text = open(scenario("leader-follower.yaml")).read().replace("duration_s: 120", "duration_s: 10")

@@ -281,3 +281,37 @@ def follow_loop(scenario: Union[str, PathLike], seed: Optional[int] = None,
     "uav_p_leader" (KF estimate in the UAV frame, (n, 2)), "true_uav_p_leader",
     "fix_uav_p_leader", "fix_status", "tracking", "true_distance_m", and "summary" (n,
     track_rmse_m, track_p95_m, fix_rmse_m, distance_mean_m, stopped_fraction over t >= t_from)."""
+
+def way_table22(seed: int = 1, trials: int = 1000,
+                sigma_rho_m: Optional[Sequence[float]] = None) -> Dict[str, Any]:
+    """Thesis Table 2.2 (WAY, section 2.2.3; docs/studies.md): `trials` random layouts of four
+    static nodes and a walking node 0 per sigma_rho (default 0, 0.1, 0.2, 0.3, 0.4 m), mapped by
+    WAY and scored in node 0's frame. Returns one row per sigma_rho as columns: "sigma_rho_m",
+    "trials", "usable", "wrong_flip", "degenerate", "no_turn" (n,), "mu_m" and "sd_m" (n, 4, 2:
+    per static node, along s and u [m]), "frame_rms_m" (n, 4). The same table as
+    `uwbkit study way-montecarlo --seed S --trials N`."""
+
+def scalability_study(seed: int = 1, max_sim_tags: int = 10000, max_tags: float = 1e6,
+                      blink_rate_hz: float = 10.0) -> Dict[str, Any]:
+    """Channel capacity of DTDoA, UTDoA and TWR (thesis 2.5.3; docs/studies.md): the analytic
+    laws for N tags up to max_tags and the simulated rate and airtime for N up to max_sim_tags.
+    Columns, one row per N and scheme: "n_tags", "scheme" (list of "dtdoa", "utdoa", "twr"),
+    "simulated" (0/1), "rate_hz", "min_tag_rate_hz", "occupancy" (NaN where not simulated),
+    "analytic_rate_hz", "analytic_occupancy", "frames", "collisions". As
+    `uwbkit study scalability`."""
+
+def dtdoa_uncertainty_study(scenario: Union[str, PathLike], seed: int = 1, cycles: int = 5000,
+                            tolerance: float = 0.25) -> Dict[str, Any]:
+    """Thesis Tables 2.8 and 2.9 (docs/studies.md): per anchor, the DTDoA difference's sd in a
+    clean simulation against the propagated uncertainty model (sync/dtdoa_uncertainty.hpp) on a
+    DTDoA scenario (e.g. scenarios/lab-2.5.yaml; its tags are replaced by the test points).
+    Columns: "anchor" (list), "sim_clean_sd_m", "propagation_sd_m", "deviation" (relative),
+    "thesis_247_sd_m", "sim_hanyang_sd_m", "hanyang_bias_m", "crlb_m2", "n_clean"; and "pass"
+    (every |deviation| <= tolerance). As `uwbkit study dtdoa-uncertainty`."""
+
+def dtdoa_delta_study(scenario: Union[str, PathLike], seed: int = 1,
+                      cycles: int = 5000) -> Dict[str, Any]:
+    """The DTDoA slot-length study (docs/studies.md): fix errors with 3 ms and 16 ms slots on a
+    clean channel, the Hanyang channel and with a clock skew walk. Columns, six rows: "case"
+    (list), "slot_s", "skew_walk_ppm", "fixes", "sd_x_m", "sd_y_m", "p50_m", "p99_m" (2-D error
+    quantiles, type 7). As `uwbkit study dtdoa-delta`."""

@@ -174,14 +174,16 @@ TEST(TdoaSolver, BothStoragesRecoverTheTruthAndItsCovarianceOnRandomGeometries) 
     if (t % 3 != 0) {
       anchors.clear();
       const int na = 5 + t % 4;
-      for (int i = 0; i < na; ++i) {  // one draw per statement: argument order is unspecified
-        const double x = rng.uniform(-1, 11), y = rng.uniform(-1, 11);
-        anchors.emplace_back(x, y, rng.uniform(0.3, 2.8));
+      for (int i = 0; i < na; ++i) {  // one draw per statement: z, y, x (GCC's order of old)
+        const double z = rng.uniform(0.3, 2.8);
+        const double y = rng.uniform(-1, 11);
+        anchors.emplace_back(rng.uniform(-1, 11), y, z);
       }
     }
     const int na = static_cast<int>(anchors.size());
-    const double tx = rng.uniform(1, 9), ty = rng.uniform(1, 9);
-    const Vec3 truth(tx, ty, rng.uniform(0.5, 2.5));
+    const double tz = rng.uniform(0.5, 2.5);
+    const double ty = rng.uniform(1, 9);
+    const Vec3 truth(rng.uniform(1, 9), ty, tz);
     std::vector<double> sigma(static_cast<std::size_t>(na));
     for (double& s : sigma) s = rng.uniform(0.05, 0.3);
     const int ref = t % 7 == 0 ? na - 1 : 0;
@@ -231,8 +233,9 @@ TEST(TdoaSolver, BothStoragesEndOnTheSameStationaryPointOfNoisyProblems) {
   int compared = 0, mismatches = 0;
   for (int t = 0; t < 200; ++t) {
     const int na = static_cast<int>(kLab.size());
-    const double tx = rng.uniform(0.5, 9.5), ty = rng.uniform(0.5, 8.5);
-    const Vec3 truth(tx, ty, rng.uniform(0.5, 2.5));
+    const double tz = rng.uniform(0.5, 2.5);
+    const double ty = rng.uniform(0.5, 8.5);
+    const Vec3 truth(rng.uniform(0.5, 9.5), ty, tz);
     std::vector<double> sigma(static_cast<std::size_t>(na)), noise;
     for (double& s : sigma) s = rng.uniform(0.05, 0.3);
     for (int i = 0; i < na; ++i) noise.push_back(sigma[static_cast<std::size_t>(i)] * rng.normal());
