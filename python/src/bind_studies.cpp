@@ -8,9 +8,11 @@
 
 #include "common.hpp"
 #include "docstrings.hpp"
+#include "uwb/follow/fix_error_study.hpp"
 #include "uwb/io/scenario.hpp"
 #include "uwb/sim/dtdoa_study.hpp"
 #include "uwb/sim/follow_loop.hpp"
+#include "uwb/sim/follow_tracking.hpp"
 #include "uwb/sim/scalability.hpp"
 #include "uwb/sim/way_montecarlo.hpp"
 #include "uwb/swarm/table35.hpp"
@@ -273,6 +275,180 @@ py::dict dtdoa_delta(const std::string& scenario_path, std::uint64_t seed, int c
   return c.out;
 }
 
+
+// ---- the follow studies (Figs 3.6-3.8) and Table 3.5 as a whole, dtdoa-moving ---------------
+
+uwb::follow::FixErrorScenario follow_base(double baseline_m, double height_m, double min_distance_m,
+                                          double max_distance_m) {
+  uwb::follow::FixErrorScenario s;
+  s.baseline_m = baseline_m;
+  s.height_m = height_m;
+  s.min_distance_m = min_distance_m;
+  s.max_distance_m = max_distance_m;
+  if (const std::string e = s.validate(); !e.empty()) throw py::value_error(e);
+  return s;
+}
+
+// One estimator's summary as columns "<prefix>_mean_error_m", ... over rows.
+template <class Row, class Get>
+void summary_columns(Columns<Row>& c, const std::string& prefix, Get get) {
+  const auto name = [&](const char* s) { return prefix + "_" + s; };
+  const auto put = [&](const std::string& n, auto fn) {
+    auto a = new_f64({static_cast<py::ssize_t>(c.rows.size())});
+    for (std::size_t i = 0; i < c.rows.size(); ++i) a.mutable_at(static_cast<py::ssize_t>(i)) = fn(get(c.rows[i]));
+    c.out[py::str(n)] = a;
+  };
+  using S = uwb::follow::FixErrorSummary;
+  put(name("trials"), [](const S& s) { return static_cast<double>(s.st.trials); });
+  put(name("usable"), [](const S& s) { return static_cast<double>(s.st.usable); });
+  put(name("mean_error_m"), [](const S& s) { return s.st.mean_error_m; });
+  put(name("rms_error_m"), [](const S& s) { return s.st.rms_error_m; });
+  put(name("p50_m"), [](const S& s) { return s.p50_m; });
+  put(name("p95_m"), [](const S& s) { return s.p95_m; });
+  put(name("r_xx_m2"), [](const S& s) { return s.st.cov_m2(0, 0); });
+  put(name("r_xy_m2"), [](const S& s) { return s.st.cov_m2(0, 1); });
+  put(name("r_yy_m2"), [](const S& s) { return s.st.cov_m2(1, 1); });
+}
+
+py::dict follow_baseline(std::uint64_t seed, std::int64_t trials, double height_m, double min_d, double max_d) {
+  const auto base = follow_base(uwb::follow::kThesisBaseline_m, height_m, min_d, max_d);
+  uwb::follow::BaselineTable t;
+  {
+    py::gil_scoped_release release;
+    t = uwb::follow::baseline_study(base, trials, uwb::follow::serial_fix_error_runner(seed));
+  }
+  Columns<uwb::follow::BaselineRow> c{t.rows, {}};
+  c.f64("baseline_m", [](const auto& r) { return r.baseline_m; });
+  summary_columns(c, "lls", [](const auto& r) -> const auto& { return r.s.lls; });
+  summary_columns(c, "nlls", [](const auto& r) -> const auto& { return r.s.nlls; });
+  c.out["mean_decreases"] = t.mean_decreases;
+  c.out["nlls_below_lls"] = t.nlls_below_lls;
+  return c.out;
+}
+
+py::dict follow_bias(std::uint64_t seed, std::int64_t trials, double baseline_m, double height_m, double min_d,
+                     double max_d) {
+  const auto base = follow_base(baseline_m, height_m, min_d, max_d);
+  uwb::follow::BiasTable t;
+  {
+    py::gil_scoped_release release;
+    t = uwb::follow::bias_study(base, trials, uwb::follow::serial_fix_error_runner(seed));
+  }
+  Columns<uwb::follow::BiasRow> c{t.rows, {}};
+  c.f64("bias_m", [](const auto& r) { return r.bias_m; });
+  summary_columns(c, "lls", [](const auto& r) -> const auto& { return r.s.lls; });
+  summary_columns(c, "nlls", [](const auto& r) -> const auto& { return r.s.nlls; });
+  return c.out;
+}
+
+py::dict follow_repeats(std::uint64_t seed, std::int64_t trials, double baseline_m, double height_m, double min_d,
+                        double max_d) {
+  const auto base = follow_base(baseline_m, height_m, min_d, max_d);
+  uwb::follow::RepeatsTable t;
+  {
+    py::gil_scoped_release release;
+    t = uwb::follow::repeats_study(base, trials, uwb::follow::serial_fix_error_runner(seed));
+  }
+  const std::vector<uwb::follow::RepeatsRow> fig38(t.fig38.begin(), t.fig38.end());
+  Columns<uwb::follow::RepeatsRow> f{fig38, {}};
+  f.i64("n_rep", [](const auto& r) { return r.n_rep; });
+  summary_columns(f, "lls", [](const auto& r) -> const auto& { return r.s.lls; });
+  summary_columns(f, "nlls", [](const auto& r) -> const auto& { return r.s.nlls; });
+  Columns<uwb::follow::VariantRow> v{t.variants, {}};
+  v.str("name", [](const auto& r) { return r.name; });
+  v.i64("n_rep", [](const auto& r) { return r.n_rep; });
+  summary_columns(v, "nlls", [](const auto& r) -> const auto& { return r.s; });
+  py::dict d;
+  d["fig38"] = f.out;
+  d["variants"] = v.out;
+  d["trace_ratio"] = t.trace_ratio;
+  d["thesis_distance_m"] = t.thesis_distance_m;
+  return d;
+}
+
+py::dict table35_whole(std::uint64_t seed, std::int64_t trials, int epochs) {
+  uwb::swarm::Table35Options o;
+  o.seed = seed;
+  o.trials = trials;
+  o.epochs = epochs;
+  if (const std::string e = o.validate(); !e.empty()) throw py::value_error(e);
+  uwb::swarm::Table35 t;
+  {
+    py::gil_scoped_release release;
+    t = uwb::swarm::table35(o);
+  }
+  Columns<uwb::swarm::Table35Row> c{t.rows, {}};
+  c.str("part", [](const auto& r) { return r.part; });
+  c.str("entity", [](const auto& r) { return r.entity; });
+  c.f64("mu_mm", [](const auto& r) { return r.mu_mm; });
+  c.f64("sigma_mm", [](const auto& r) { return r.sigma_mm; });
+  c.i64("usable", [](const auto& r) { return r.error_mm.n; });
+  c.i64("trials", [](const auto& r) { return r.trials; });
+  c.f64("mean_x_mm", [](const auto& r) { return r.error_mm.mean_m.x(); });
+  c.f64("mean_y_mm", [](const auto& r) { return r.error_mm.mean_m.y(); });
+  c.f64("sd_x_mm", [](const auto& r) { return r.error_mm.sd_m.x(); });
+  c.f64("sd_y_mm", [](const auto& r) { return r.error_mm.sd_m.y(); });
+  c.out["bias_moves_fix"] = t.bias_moves_fix;
+  c.out["precision_unchanged"] = t.precision_unchanged;
+  c.out["wider_with_sigma_rho"] = t.wider_with_sigma_rho;
+  return c.out;
+}
+
+py::dict dtdoa_moving(const std::string& scenario_path, std::uint64_t seed, int cycles) {
+  const uwb::sim::Scenario lab = uwb::io::read_scenario(scenario_path);
+  const uwb::sim::DtdoaStudyOptions o = dtdoa_study_options(seed, cycles, 0.25);
+  std::vector<uwb::sim::DtdoaMovingRow> rows;
+  {
+    py::gil_scoped_release release;
+    rows = uwb::sim::dtdoa_moving_study(lab, o);
+  }
+  Columns<uwb::sim::DtdoaMovingRow> c{rows, {}};
+  c.str("channel", [](const auto& r) { return r.channel; });
+  c.str("direction", [](const auto& r) { return r.direction; });
+  c.i64("fixes", [](const auto& r) { return r.fixes; });
+  c.f64("first_mu_x_m", [](const auto& r) { return r.first_mu_x_m; });
+  c.f64("mean_mu_x_m", [](const auto& r) { return r.mean_mu_x_m; });
+  c.f64("last_mu_x_m", [](const auto& r) { return r.last_mu_x_m; });
+  c.f64("sd_x_m", [](const auto& r) { return r.sd_x_m; });
+  c.f64("sd_y_m", [](const auto& r) { return r.sd_y_m; });
+  return c.out;
+}
+
+py::dict follow_tracking(const std::string& scenario_path, const std::string& leader, std::uint64_t seed, int runs,
+                         double duration_s) {
+  uwb::sim::TrackingLeader l;
+  if (leader == "path") l = uwb::sim::TrackingLeader::kScenarioPath;
+  else if (leader == "walker") l = uwb::sim::TrackingLeader::kWalker;
+  else if (leader == "walker-retreat") l = uwb::sim::TrackingLeader::kWalkerRetreat;
+  else throw py::value_error("leader: must be path, walker or walker-retreat (got '" + leader + "')");
+  if (runs < 1) throw py::value_error("runs: must be >= 1");
+  uwb::sim::FollowTrackingOptions o;
+  o.duration_s = duration_s;
+  if (const std::string e = o.validate(); !e.empty()) throw py::value_error(e);
+  const uwb::sim::Scenario base = uwb::io::read_scenario(scenario_path);
+  uwb::sim::FollowTrackingRow row;
+  {
+    py::gil_scoped_release release;
+    std::vector<uwb::sim::FollowLoopResult> results;
+    for (int k = 0; k < runs; ++k)
+      results.push_back(uwb::sim::run_follow_tracking(base, l, o, seed + static_cast<std::uint64_t>(k)));
+    row = uwb::sim::follow_tracking_row(results, o);
+  }
+  py::dict d;
+  d["steps"] = row.steps;
+  d["mean_m"] = py::make_tuple(row.mean_m.x(), row.mean_m.y());
+  d["sd_m"] = py::make_tuple(row.sd_m.x(), row.sd_m.y());
+  d["rmse_m"] = row.rmse_m;
+  d["p95_m"] = row.p95_m;
+  d["distance_mean_m"] = row.distance_mean_m;
+  d["distance_p5_m"] = row.distance_p5_m;
+  d["distance_p95_m"] = row.distance_p95_m;
+  auto per_run = new_f64({static_cast<py::ssize_t>(row.runs.size())});
+  for (std::size_t k = 0; k < row.runs.size(); ++k) per_run.mutable_at(static_cast<py::ssize_t>(k)) = row.runs[k].track_rmse_m;
+  d["run_rmse_m"] = per_run;
+  return d;
+}
+
 }  // namespace
 
 void bind_studies(py::module_& m) {
@@ -289,6 +465,21 @@ void bind_studies(py::module_& m) {
         py::arg("seed") = 1, py::arg("cycles") = 5000, py::arg("tolerance") = 0.25);
   m.def("dtdoa_delta_study", &dtdoa_delta, doc("dtdoa_delta_study"), py::arg("scenario"), py::arg("seed") = 1,
         py::arg("cycles") = 5000);
+  m.def("follow_baseline_study", &follow_baseline, doc("follow_baseline_study"), py::arg("seed") = 1,
+        py::arg("trials") = 52000, py::arg("height_m") = 1.5, py::arg("min_distance_m") = 2.0,
+        py::arg("max_distance_m") = 4.0);
+  m.def("follow_bias_study", &follow_bias, doc("follow_bias_study"), py::arg("seed") = 1, py::arg("trials") = 4000,
+        py::arg("baseline_m") = uwb::follow::kThesisBaseline_m, py::arg("height_m") = 1.5,
+        py::arg("min_distance_m") = 2.0, py::arg("max_distance_m") = 4.0);
+  m.def("follow_repeats_study", &follow_repeats, doc("follow_repeats_study"), py::arg("seed") = 1,
+        py::arg("trials") = 4000, py::arg("baseline_m") = uwb::follow::kThesisBaseline_m, py::arg("height_m") = 1.5,
+        py::arg("min_distance_m") = 2.0, py::arg("max_distance_m") = 4.0);
+  m.def("table35", &table35_whole, doc("table35"), py::arg("seed") = 1, py::arg("trials") = 5000,
+        py::arg("epochs") = 60);
+  m.def("dtdoa_moving_study", &dtdoa_moving, doc("dtdoa_moving_study"), py::arg("scenario"), py::arg("seed") = 1,
+        py::arg("cycles") = 5000);
+  m.def("follow_tracking_study", &follow_tracking, doc("follow_tracking_study"), py::arg("scenario"),
+        py::arg("leader") = "path", py::arg("seed") = 1, py::arg("runs") = 8, py::arg("duration_s") = 120.0);
 }
 
 }  // namespace uwbpy

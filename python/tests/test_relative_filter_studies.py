@@ -129,3 +129,29 @@ def test_precondition_error_is_a_value_error():
     with pytest.raises(uwbkit.PreconditionError, match="finite"):
         uwbkit.ParticleFilter(10, 1, mean=np.array([np.nan, 0, 0]), cov=np.eye(3))
     assert issubclass(uwbkit.PreconditionError, ValueError) and issubclass(uwbkit.InputError, ValueError)
+
+
+def test_follow_and_swarm_tables():
+    b = uwbkit.follow_baseline_study(seed=1, trials=130)
+    assert b["baseline_m"].shape == (13,) and (b["nlls_usable"] > 0).all()
+    assert b["lls_mean_error_m"][0] > b["lls_mean_error_m"][-1]  # a wider baseline helps
+    bias = uwbkit.follow_bias_study(seed=1, trials=50)
+    assert list(bias["bias_m"]) == [0.0, 0.05, 0.10, 0.15, 0.20]
+    r = uwbkit.follow_repeats_study(seed=1, trials=20)
+    assert list(r["fig38"]["n_rep"]) == [1, 25] and len(r["variants"]["name"]) == 15
+    t = uwbkit.table35(seed=1, trials=4, epochs=5)
+    assert set(t["part"]) == {"a", "b"} and (t["trials"] == 4).all()
+    with pytest.raises(ValueError, match="trials"):
+        uwbkit.follow_bias_study(trials=0)
+
+
+def test_dtdoa_moving(scenario):
+    m = uwbkit.dtdoa_moving_study(scenario("lab-2.5.yaml"), seed=3, cycles=50)
+    assert len(m["channel"]) == 6 and set(m["channel"]) == {"ideal", "hanyang"}
+
+
+def test_follow_tracking(scenario):
+    t = uwbkit.follow_tracking_study(scenario("leader-follower.yaml"), leader="walker", runs=2, duration_s=12)
+    assert t["steps"] > 0 and t["run_rmse_m"].shape == (2,) and np.isfinite(t["rmse_m"])
+    with pytest.raises(ValueError, match="leader"):
+        uwbkit.follow_tracking_study(scenario("leader-follower.yaml"), leader="nobody")

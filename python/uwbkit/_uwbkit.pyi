@@ -315,3 +315,49 @@ def dtdoa_delta_study(scenario: Union[str, PathLike], seed: int = 1,
     clean channel, the Hanyang channel and with a clock skew walk. Columns, six rows: "case"
     (list), "slot_s", "skew_walk_ppm", "fixes", "sd_x_m", "sd_y_m", "p50_m", "p99_m" (2-D error
     quantiles, type 7). As `uwbkit study dtdoa-delta`."""
+
+def follow_baseline_study(seed: int = 1, trials: int = 52000, height_m: float = 1.5,
+                          min_distance_m: float = 2.0, max_distance_m: float = 4.0) -> Dict[str, Any]:
+    """Thesis Fig. 3.6 (docs/studies.md): the leader fix's error against the anchor baseline b
+    (13 values 0.1-0.5 m, the trials split over them), LLS (3.4) and NLLS (3.5) on the same draws.
+    Columns, one row per b: "baseline_m", and per estimator ("lls_", "nlls_") "trials", "usable",
+    "mean_error_m", "rms_error_m", "p50_m", "p95_m", "r_xx_m2", "r_xy_m2", "r_yy_m2"; and the
+    checks "mean_decreases", "nlls_below_lls". As `uwbkit study follow-baseline`."""
+
+def follow_bias_study(seed: int = 1, trials: int = 4000, baseline_m: float = 0.2,
+                      height_m: float = 1.5, min_distance_m: float = 2.0,
+                      max_distance_m: float = 4.0) -> Dict[str, Any]:
+    """Thesis Fig. 3.7: the leader fix's error with an uncompensated bias beta = 0-20 cm on every
+    radio, `trials` per bias. Columns "bias_m" and the per-estimator columns of
+    follow_baseline_study. As `uwbkit study follow-bias`."""
+
+def follow_repeats_study(seed: int = 1, trials: int = 4000, baseline_m: float = 0.2,
+                         height_m: float = 1.5, min_distance_m: float = 2.0,
+                         max_distance_m: float = 4.0) -> Dict[str, Any]:
+    """Thesis Fig. 3.8 and the Kalman filter's R: {"fig38": columns for N_rep 1 and 25 ("n_rep"
+    and the per-estimator columns of follow_baseline_study), "variants": the 15 "what gives the
+    thesis's R" cases ("name", "n_rep", "nlls_..." columns), "trace_ratio" (NLLS trace R at
+    N_rep 1 over 25), "thesis_distance_m"}. As `uwbkit study follow-repeats`."""
+
+def table35(seed: int = 1, trials: int = 5000, epochs: int = 60) -> Dict[str, Any]:
+    """Thesis Table 3.5 whole (docs/swarm.md): its 16 cases, (a) uncertain infrastructure
+    positions and (b) uncertain ranges. Columns, one row per case and entity: "part" ("a"/"b"),
+    "entity" ("T" or "p1".."p6"), "mu_mm", "sigma_mm", "usable", "trials", "mean_x_mm",
+    "mean_y_mm", "sd_x_mm", "sd_y_mm"; and the checks "bias_moves_fix", "precision_unchanged",
+    "wider_with_sigma_rho". As `uwbkit study swarm-montecarlo`."""
+
+def dtdoa_moving_study(scenario: Union[str, PathLike], seed: int = 1,
+                       cycles: int = 5000) -> Dict[str, Any]:
+    """Thesis Table 2.10 (docs/studies.md): a moving tag's DTDoA fix error against its truth at
+    the cycle's first reception, their mean and its last, for the ideal and the Hanyang channel
+    by direction of travel. Columns, six rows: "channel", "direction", "fixes", "first_mu_x_m",
+    "mean_mu_x_m", "last_mu_x_m", "sd_x_m", "sd_y_m". As `uwbkit study dtdoa-moving`."""
+
+def follow_tracking_study(scenario: Union[str, PathLike], leader: str = "path", seed: int = 1,
+                          runs: int = 8, duration_s: float = 120.0) -> Dict[str, Any]:
+    """Thesis Fig. 3.10 (docs/studies.md): the closed leader-follower loop's KF tracking error,
+    `runs` runs with seeds seed, seed + 1, ... of one leader: "path" (the scenario's), "walker"
+    or "walker-retreat" (a random walker, the UAV retreating when it comes closer). Returns
+    {"steps", "mean_m", "sd_m" (per axis), "rmse_m", "p95_m", "distance_mean_m",
+    "distance_p5_m", "distance_p95_m", "run_rmse_m" (runs,)}. One row of
+    `uwbkit study follow-tracking`, which runs the three leaders."""
