@@ -133,27 +133,38 @@ struct RangeTrack::Impl {
     return it->second;
   }
 
+  // The (re)start fix: Gauss-Newton on the latest corrected range of each anchor seen within
+  // start_window_s of `t`. The ranges used go to `obs`, their site indices to `idx`. Nothing
+  // (counted as waiting) until that solve is ok with a finite covariance.
+  std::optional<solve::Result> start_fix(double t, std::vector<solve::RangeObs>& obs, std::vector<int>& idx) {
+    for (const auto& [id, l] : latest) {
+      if (t - l.t_s > o.start_window_s) continue;
+      idx.push_back(site.find(id));
+      solve::RangeObs ob;
+      ob.anchor = site.anchors[static_cast<std::size_t>(idx.back())].p_world;
+      ob.range_m = l.range_m;
+      ob.sigma_m = o.range_sigma_m;
+      obs.push_back(ob);
+    }
+    solve::Result res = solve::solve_gauss_newton(obs, o.solve);
+    if (res.status != SolveStatus::kOk || !res.cov.allFinite()) {
+      ++c.waiting;
+      return std::nullopt;
+    }
+    return res;
+  }
+
   template <int D>
   std::optional<PositionRecord> push(Track<D>& tr, const RangeRecord& r, const Vec3& anchor, double rho) {
     using Filter = typename Track<D>::Filter;
     const double h = o.solve.known_height_m.value_or(0.0);
     if (tr.kf && r.t - tr.t_accept_s > o.max_gap_s) tr.kf.reset();
     if (!tr.kf) {
-      // Start fix from the latest range of each anchor inside the start window.
       std::vector<solve::RangeObs> obs;
-      for (const auto& [id, l] : latest) {
-        if (r.t - l.t_s > o.start_window_s) continue;
-        solve::RangeObs ob;
-        ob.anchor = site.anchors[static_cast<std::size_t>(site.find(id))].p_world;
-        ob.range_m = l.range_m;
-        ob.sigma_m = o.range_sigma_m;
-        obs.push_back(ob);
-      }
-      const solve::Result res = solve::solve_gauss_newton(obs, o.solve);
-      if (res.status != SolveStatus::kOk || !res.cov.allFinite()) {
-        ++c.waiting;
-        return std::nullopt;
-      }
+      std::vector<int> idx;
+      const std::optional<solve::Result> fix = start_fix(r.t, obs, idx);
+      if (!fix) return std::nullopt;
+      const solve::Result& res = *fix;
       typename Filter::State x0 = Filter::State::Zero();
       x0.template head<D>() = res.p_world.head<D>();
       typename Filter::Covariance P0 = Filter::Covariance::Zero();
@@ -219,20 +230,9 @@ struct RangeTrack::Impl {
     if (!tr.on) {
       std::vector<solve::RangeObs> obs;
       std::vector<int> idx;
-      for (const auto& [id, l] : latest) {
-        if (r.t - l.t_s > o.start_window_s) continue;
-        solve::RangeObs ob;
-        idx.push_back(site.find(id));
-        ob.anchor = site.anchors[static_cast<std::size_t>(idx.back())].p_world;
-        ob.range_m = l.range_m;
-        ob.sigma_m = o.range_sigma_m;
-        obs.push_back(ob);
-      }
-      const solve::Result res = solve::solve_gauss_newton(obs, o.solve);
-      if (res.status != SolveStatus::kOk || !res.cov.allFinite()) {
-        ++c.waiting;
-        return std::nullopt;
-      }
+      const std::optional<solve::Result> fix = start_fix(r.t, obs, idx);
+      if (!fix) return std::nullopt;
+      const solve::Result& res = *fix;
       // The fix moves with the biases of its ranges: p_hat - p = G b + noise, G = (J^T J)^-1
       // J^T E (equal weights, J the unit vectors at the fix, E the bias rows). P holds the
       // covariance of the error p - p_hat (the innovation is H_x (x - x_hat) + H_b b + eta),
